@@ -1,0 +1,68 @@
+"""helpers: the small package behind the CartPole Q-learning course.
+
+Every notebook imports what it needs by name, always the same way::
+
+    from helpers import Discretizer, QLearningAgent, train, evaluate
+
+Each public function and class says in its docstring which notebook teaches it.
+"""
+
+import os as _os
+
+# Rendering goes through pygame: keep it quiet and windowless everywhere (notebooks, tests,
+# servers with no display). Without these, pygame greets on import and SDL prints
+# "XDG_RUNTIME_DIR is invalid" to stderr.
+_os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
+_os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+_os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
+
+from helpers.agent import QLearningAgent
+from helpers.config import PRESETS, QLearningConfig, get_preset
+from helpers.discretization import SOURCE_HIGH, SOURCE_LOW, Discretizer, create_bins, discretize_state
+from helpers.persistence import load_agent, load_agent_info, save_agent
+from helpers.plotting import OKABE_ITO, moving_average, plot_learning_curve
+from helpers.schedules import ExponentialDecay, LinearDecay, SourceDecay, schedule_values
+from helpers.training import (
+    EVALUATION_SEED_OFFSET,
+    SOLVED_WINDOW,
+    EvaluationResult,
+    RunResult,
+    TrainingResult,
+    evaluate,
+    make_env,
+    run_experiment,
+    train,
+)
+
+__version__ = "1.0.0"
+
+__all__ = [
+    "EVALUATION_SEED_OFFSET",
+    "OKABE_ITO",
+    "PRESETS",
+    "SOLVED_WINDOW",
+    "SOURCE_HIGH",
+    "SOURCE_LOW",
+    "Discretizer",
+    "EvaluationResult",
+    "ExponentialDecay",
+    "LinearDecay",
+    "QLearningAgent",
+    "QLearningConfig",
+    "RunResult",
+    "SourceDecay",
+    "TrainingResult",
+    "create_bins",
+    "discretize_state",
+    "evaluate",
+    "get_preset",
+    "load_agent",
+    "load_agent_info",
+    "make_env",
+    "moving_average",
+    "plot_learning_curve",
+    "run_experiment",
+    "save_agent",
+    "schedule_values",
+    "train",
+]

@@ -1,0 +1,221 @@
+"""The tabular Q-learning agent (notebook 03).
+
+The agent keeps the source document's method names (``choose_action``, ``update_q_value``,
+``decay_epsilon``) and attributes (``q_table``, ``alpha``, ``gamma``, ``epsilon``), so the
+source's code still reads naturally, and corrects three things:
+
+1. Randomness comes from an explicit ``np.random.Generator`` passed in, never the global
+   ``np.random`` state, so the same seed gives the same Q-table.
+2. Ties between equal Q-values are broken at random. ``np.argmax`` always returns the first
+   maximum, so on a fresh all-zero table the source's agent always pushes left.
+3. The update bootstraps unless the episode *terminated*. A time limit (``truncated``) is not
+   a failure: the pole was still up, and the state still has a future worth
+   :math:`\\gamma \\max_{a'} Q(s', a')`.
+
+The Q-learning update, with learning rate :math:`\\alpha` and discount :math:`\\gamma`:
+
+.. math::
+
+    Q(s, a) \\leftarrow Q(s, a) + \\alpha \\big[\\, r + \\gamma\\,(1 - \\text{terminated})
+    \\max_{a'} Q(s', a') - Q(s, a) \\,\\big]
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from collections.abc import Sequence
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from helpers._validation import check_int, check_number, check_rng
+from helpers.discretization import Discretizer
+from helpers.schedules import Schedule, SourceDecay
+
+__all__ = ["QLearningAgent", "State"]
+
+#: A discrete state: a tuple of bin indices (the source's style) or one flat index.
+State = tuple[int, ...] | int
+
+
+class QLearningAgent:
+    """Q-learning on a table of ``state_bins + (action_size,)`` values.
+
+    Taught in notebook 03; trained in 04, evaluated in 05, saved and loaded in 07.
+
+    Args:
+        state_bins: Bins per state variable, e.g. ``(10, 10, 10, 10)``; the Q-table has
+            shape ``state_bins + (action_size,)``.
+        action_size: Number of discrete actions (CartPole: 2, push left or right).
+        learning_rate: :math:`\\alpha \\in (0, 1]`, how far each update moves Q(s, a).
+        gamma: :math:`\\gamma \\in [0, 1]`, the weight of future rewards.
+        epsilon: Starting exploration rate :math:`\\epsilon \\in [0, 1]`.
+        epsilon_decay: Factor for the source's decay (used when ``epsilon_schedule`` is None).
+        epsilon_min: Minimum for the source's decay (used when ``epsilon_schedule`` is None).
+        rng: The random generator for exploration and tie-breaks:
+            ``np.random.default_rng(seed)``.
+        discretizer: Maps raw observations to states; needed by :meth:`greedy_action` and the
+            trainer. Its ``shape`` must equal ``state_bins``.
+        epsilon_schedule: How :meth:`decay_epsilon` changes epsilon; default: the source's
+            :class:`~helpers.schedules.SourceDecay` with ``epsilon_decay`` and ``epsilon_min``.
+        learning_rate_schedule: How :meth:`decay_learning_rate` changes alpha; default: alpha
+            stays fixed, as in the source.
+        tie_break: ``"random"`` picks uniformly among equal best actions; ``"first"`` is the
+            source's ``np.argmax``, which always prefers action 0 (kept to reproduce the source).
+
+    Example:
+        >>> agent = QLearningAgent((2, 3), 2, rng=np.random.default_rng(0))
+        >>> agent.q_table.shape
+        (2, 3, 2)
+    """
+
+    def __init__(
+        self,
+        state_bins: Sequence[int],
+        action_size: int,
+        learning_rate: float = 0.1,
+        gamma: float = 0.99,
+        epsilon: float = 1.0,
+        epsilon_decay: float = 0.995,
+        epsilon_min: float = 0.01,
+        *,
+        rng: np.random.Generator,
+        discretizer: Discretizer | None = None,
+        epsilon_schedule: Schedule | None = None,
+        learning_rate_schedule: Schedule | None = None,
+        tie_break: Literal["random", "first"] = "random",
+    ) -> None:
+        if isinstance(state_bins, numbers.Integral) or not isinstance(state_bins, Sequence) or not state_bins:
+            raise TypeError(f"state_bins must be a tuple of bin counts such as (10, 10, 10, 10), got {state_bins!r}.")
+        self.state_bins: tuple[int, ...] = tuple(
+            check_int(f"state_bins[{i}]", n, minimum=1) for i, n in enumerate(state_bins)
+        )
+        self.action_size: int = check_int("action_size", action_size, minimum=1)
+        self.alpha: float = check_number("learning_rate", learning_rate, low=0.0, high=1.0, low_open=True)
+        self.gamma: float = check_number("gamma", gamma, low=0.0, high=1.0)
+        self.epsilon: float = check_number("epsilon", epsilon, low=0.0, high=1.0)
+        self.epsilon_decay: float = check_number("epsilon_decay", epsilon_decay, low=0.0, high=1.0, low_open=True)
+        self.epsilon_min: float = check_number("epsilon_min", epsilon_min, low=0.0, high=1.0)
+        self.rng: np.random.Generator = check_rng(rng)
+        if discretizer is not None:
+            if not isinstance(discretizer, Discretizer):
+                raise TypeError(f"discretizer must be a helpers.Discretizer, got {type(discretizer).__name__}.")
+            if discretizer.shape != self.state_bins:
+                raise ValueError(
+                    f"the discretizer makes states of shape {discretizer.shape} but state_bins is "
+                    f"{self.state_bins}; they must match."
+                )
+        self.discretizer = discretizer
+        self.epsilon_schedule: Schedule = epsilon_schedule or SourceDecay(self.epsilon_decay, self.epsilon_min)
+        self.learning_rate_schedule: Schedule | None = learning_rate_schedule
+        if tie_break not in ("random", "first"):
+            raise ValueError(f"tie_break must be 'random' or 'first', got {tie_break!r}.")
+        self.tie_break: str = tie_break
+
+        self.n_states: int = math.prod(self.state_bins)
+        self.q_table: np.ndarray = np.zeros(self.state_bins + (self.action_size,))
+        # A 2-D view of the same memory, one row per flat state: q_table[s_tuple] and
+        # _q[flat] are the same numbers, and a flat row index is faster to use.
+        self._q: np.ndarray = self.q_table.reshape(self.n_states, self.action_size)
+        strides = [1] * len(self.state_bins)
+        for i in range(len(self.state_bins) - 2, -1, -1):
+            strides[i] = strides[i + 1] * self.state_bins[i + 1]
+        self._strides = tuple(strides)
+
+    # ------------------------------------------------------------------ states
+    def flat_state(self, state: State) -> int:
+        """A state as one row number of the table (tuples are raveled row-major)."""
+        if type(state) is int:  # the trainer's fast path
+            if 0 <= state < self.n_states:
+                return state
+            raise ValueError(f"state index {state} is outside the table: expected 0 to {self.n_states - 1}.")
+        if isinstance(state, numbers.Integral) and not isinstance(state, bool):
+            return self.flat_state(int(state))
+        if isinstance(state, tuple | list | np.ndarray) and len(state) == len(self.state_bins):
+            flat = 0
+            for i, (idx, n, stride) in enumerate(zip(state, self.state_bins, self._strides, strict=True)):
+                if isinstance(idx, bool) or not isinstance(idx, numbers.Integral):
+                    raise TypeError(f"state[{i}] must be a whole-number bin index, got {idx!r}.")
+                if not 0 <= idx < n:
+                    raise ValueError(f"state[{i}] = {idx} is outside its bins: expected 0 to {n - 1}.")
+                flat += int(idx) * stride
+            return flat
+        raise TypeError(
+            f"a state must be a tuple of {len(self.state_bins)} bin indices (as discretize_state returns) "
+            f"or one flat index, got {state!r}."
+        )
+
+    # ------------------------------------------------------------------ acting
+    def choose_action(self, state: State) -> int:
+        """Epsilon-greedy: a random action with probability epsilon, else a greedy one.
+
+        Taught in notebook 03. Ties among the best actions are broken at random.
+        """
+        s = self.flat_state(state)
+        if self.rng.random() < self.epsilon:
+            # Explore. floor(U * n) with U uniform on [0, 1) is uniform on {0, ..., n-1};
+            # it is three times faster than rng.integers for a single draw.
+            return int(self.rng.random() * self.action_size)
+        return self._greedy(s)
+
+    def greedy_action(self, observation: ArrayLike) -> int:
+        """The best action for a raw observation, never exploring (notebook 05).
+
+        Needs the agent's ``discretizer``. Ties are broken at random with the agent's rng.
+        """
+        if self.discretizer is None:
+            raise ValueError(
+                "greedy_action needs a discretizer to turn the observation into a state: create "
+                "the agent with discretizer=..., or use choose_action on a discrete state."
+            )
+        return self._greedy(self.discretizer.flat_index(observation))
+
+    def _greedy(self, s: int) -> int:
+        row = self._q[s].tolist()
+        best = max(row)
+        if row.count(best) == 1 or self.tie_break == "first":
+            return row.index(best)
+        ties = [a for a, value in enumerate(row) if value == best]
+        return ties[int(self.rng.random() * len(ties))]
+
+    # ------------------------------------------------------------------ learning
+    def update_q_value(self, state: State, action: int, reward: float, next_state: State, terminated: bool) -> float:
+        """One Q-learning update from the transition ``(s, a, r, s')``; returns the TD error.
+
+        Taught in notebook 03. ``terminated`` must be the environment's ``terminated`` flag,
+        never ``terminated or truncated``: only a real end of the episode has no future.
+        """
+        s = self.flat_state(state)
+        s_next = self.flat_state(next_state)
+        if type(action) is not int:
+            if isinstance(action, bool) or not isinstance(action, numbers.Integral):
+                raise TypeError(f"action must be a whole number, got {action!r}.")
+            action = int(action)
+        if not 0 <= action < self.action_size:
+            raise ValueError(f"action {action} is outside 0 to {self.action_size - 1}.")
+        q = self._q
+        # What the transition says Q(s, a) should be: the reward now, plus the discounted value
+        # of acting greedily from s', unless the episode really ended there.
+        td_target = reward if terminated else reward + self.gamma * max(q[s_next].tolist())
+        # How wrong was our estimate?
+        td_error = td_target - q[s, action]
+        # Move a fraction alpha of the way towards the target.
+        q[s, action] += self.alpha * td_error
+        return float(td_error)
+
+    def decay_epsilon(self) -> None:
+        """Apply the epsilon schedule once (the trainer calls it after every episode)."""
+        self.epsilon = float(self.epsilon_schedule(self.epsilon))
+
+    def decay_learning_rate(self) -> None:
+        """Apply the learning-rate schedule once, if the agent has one."""
+        if self.learning_rate_schedule is not None:
+            self.alpha = float(self.learning_rate_schedule(self.alpha))
+
+    def __repr__(self) -> str:
+        return (
+            f"QLearningAgent(state_bins={self.state_bins}, action_size={self.action_size}, "
+            f"alpha={self.alpha:g}, gamma={self.gamma:g}, epsilon={self.epsilon:g})"
+        )

@@ -1,0 +1,232 @@
+"""Every hyperparameter in one place, and the two named presets (notebooks 04 and 07).
+
+``QLearningConfig`` holds what a training run needs; notebooks create one in a visible
+"Hyperparameters" cell. Two presets are named:
+
+* ``"source"``: exactly the source document's settings (10 bins per variable over the
+  observation bounds, alpha 0.1, gamma 0.99, epsilon 1.0 decayed by 0.995 per episode to 0.01,
+  2000 episodes capped at 200 steps). It never solves CartPole-v1; notebook 09 shows why.
+* ``"tuned"``: bins only where the episode lives, decaying learning and exploration rates, full
+  500-step episodes. It solves CartPole-v1 (greedy mean >= 475 over 100 episodes).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+
+from helpers._validation import check_int, check_number, check_rng
+from helpers.agent import QLearningAgent
+from helpers.discretization import SOURCE_HIGH, SOURCE_LOW, Discretizer
+from helpers.schedules import ExponentialDecay, LinearDecay, Schedule, SourceDecay
+
+__all__ = ["PRESETS", "QLearningConfig", "get_preset"]
+
+
+@dataclass(frozen=True)
+class QLearningConfig:
+    """Hyperparameters of a tabular Q-learning run on CartPole (taught in notebooks 04 and 07).
+
+    Change a field with ``dataclasses.replace(config, alpha=...)`` or
+    ``config.replace(...)``; the object itself is frozen so that a result always knows the
+    settings that produced it.
+    """
+
+    env_id: str = "CartPole-v1"
+    """Gymnasium environment id. CartPole-v1: 500-step limit, solved at 475."""
+
+    bin_layout: Literal["source", "uniform"] = "source"
+    """``"source"``: ``np.linspace(low, high, n)`` edges read as the source's ``discretize_state``
+    does; ``"uniform"``: ``n`` equal bins over ``[low, high]``, values outside go to the outer bins."""
+
+    bins: tuple[int, ...] = (10, 10, 10, 10)
+    """Bins per state variable (x, x_dot, theta, theta_dot); 1 ignores a variable."""
+
+    low: tuple[float, ...] = SOURCE_LOW
+    """Lower end of the binned range per state variable (m, m/s, rad, rad/s)."""
+
+    high: tuple[float, ...] = SOURCE_HIGH
+    """Upper end of the binned range per state variable (m, m/s, rad, rad/s)."""
+
+    learning_rate: float = 0.1
+    """alpha in (0, 1] at the start: how far one update moves Q(s, a) towards its target."""
+
+    learning_rate_decay: float = 1.0
+    """Factor applied to alpha after each episode; 1.0 keeps alpha fixed (the source)."""
+
+    learning_rate_min: float = 0.1
+    """alpha never decays below this."""
+
+    gamma: float = 0.99
+    """Discount factor in [0, 1]: 0.99 values a reward 100 steps away at 0.99**100 = 0.37."""
+
+    epsilon: float = 1.0
+    """Exploration rate at the start: the probability of a random action."""
+
+    epsilon_schedule: Literal["source", "exponential", "linear"] = "source"
+    """``"source"``: multiply by ``epsilon_decay`` while above ``epsilon_min`` (can dip just below);
+    ``"exponential"``: the same with a hard floor at ``epsilon_min``; ``"linear"``: equal steps down
+    to ``epsilon_min`` over ``epsilon_decay_episodes``."""
+
+    epsilon_decay: float = 0.995
+    """Factor applied to epsilon after each episode (source and exponential schedules)."""
+
+    epsilon_min: float = 0.01
+    """Floor of the exploration rate. Above about 0.05, random pushes end episodes before 500."""
+
+    epsilon_decay_episodes: int = 1000
+    """Episodes the linear schedule takes to reach ``epsilon_min``."""
+
+    tie_break: Literal["random", "first"] = "random"
+    """How equal Q-values are resolved: ``"random"``, or ``"first"`` (``np.argmax``, always action 0
+    on a fresh table), which the source preset keeps to reproduce the source's result."""
+
+    episodes: int = 2000
+    """Training episodes."""
+
+    max_steps: int = 200
+    """Cap on steps per training episode (the source: 200; CartPole-v1's own limit: 500)."""
+
+    eval_episodes: int = 100
+    """Greedy evaluation episodes; the solved criterion averages over 100."""
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.env_id, str) or not self.env_id:
+            raise TypeError(f"env_id must be a Gymnasium id such as 'CartPole-v1', got {self.env_id!r}.")
+        if self.bin_layout not in ("source", "uniform"):
+            raise ValueError(f"bin_layout must be 'source' or 'uniform', got {self.bin_layout!r}.")
+        for name in ("bins", "low", "high"):
+            value = getattr(self, name)
+            if not isinstance(value, tuple | list) or len(value) == 0:
+                raise TypeError(f"{name} must be a tuple with one entry per state variable, got {value!r}.")
+            object.__setattr__(self, name, tuple(value))
+        if not len(self.bins) == len(self.low) == len(self.high):
+            raise ValueError(
+                f"bins, low and high must have one entry per state variable; got {len(self.bins)}, "
+                f"{len(self.low)} and {len(self.high)}."
+            )
+        minimum_bins = 2 if self.bin_layout == "source" else 1
+        for i, n in enumerate(self.bins):
+            check_int(f"bins[{i}]", n, minimum=minimum_bins)
+        for i, (lo, hi) in enumerate(zip(self.low, self.high, strict=True)):
+            check_number(f"low[{i}]", lo, low=-1e9, high=1e9)
+            check_number(f"high[{i}]", hi, low=-1e9, high=1e9)
+            if lo >= hi:
+                raise ValueError(f"low[{i}] must be below high[{i}], got low={lo:g} >= high={hi:g}.")
+        check_number("learning_rate", self.learning_rate, low=0.0, high=1.0, low_open=True)
+        check_number("learning_rate_decay", self.learning_rate_decay, low=0.0, high=1.0, low_open=True)
+        check_number("learning_rate_min", self.learning_rate_min, low=0.0, high=1.0, low_open=True)
+        check_number("gamma", self.gamma, low=0.0, high=1.0)
+        check_number("epsilon", self.epsilon, low=0.0, high=1.0)
+        if self.epsilon_schedule not in ("source", "exponential", "linear"):
+            raise ValueError(
+                f"epsilon_schedule must be 'source', 'exponential' or 'linear', got {self.epsilon_schedule!r}."
+            )
+        check_number("epsilon_decay", self.epsilon_decay, low=0.0, high=1.0, low_open=True)
+        check_number("epsilon_min", self.epsilon_min, low=0.0, high=1.0)
+        if self.epsilon_min > self.epsilon:
+            raise ValueError(f"epsilon_min ({self.epsilon_min:g}) must not exceed epsilon ({self.epsilon:g}).")
+        check_int("epsilon_decay_episodes", self.epsilon_decay_episodes, minimum=1)
+        if self.tie_break not in ("random", "first"):
+            raise ValueError(f"tie_break must be 'random' or 'first', got {self.tie_break!r}.")
+        check_int("episodes", self.episodes, minimum=1)
+        check_int("max_steps", self.max_steps, minimum=1)
+        check_int("eval_episodes", self.eval_episodes, minimum=1)
+
+    # ------------------------------------------------------------------ builders
+    def make_discretizer(self) -> Discretizer:
+        """The discretizer these settings describe."""
+        if self.bin_layout == "source":
+            edges = [np.linspace(lo, hi, n) for lo, hi, n in zip(self.low, self.high, self.bins, strict=True)]
+            return Discretizer.from_source_bins(edges)
+        return Discretizer.uniform(self.low, self.high, self.bins)
+
+    def make_epsilon_schedule(self) -> Schedule:
+        """The epsilon schedule object these settings describe."""
+        if self.epsilon_schedule == "source":
+            return SourceDecay(self.epsilon_decay, self.epsilon_min)
+        if self.epsilon_schedule == "exponential":
+            return ExponentialDecay(self.epsilon_decay, self.epsilon_min)
+        return LinearDecay(self.epsilon, self.epsilon_min, self.epsilon_decay_episodes)
+
+    def make_learning_rate_schedule(self) -> Schedule | None:
+        """None when alpha stays fixed, else an exponential decay with a floor."""
+        if self.learning_rate_decay == 1.0:
+            return None
+        return ExponentialDecay(self.learning_rate_decay, min(self.learning_rate_min, self.learning_rate))
+
+    def make_agent(self, rng: np.random.Generator, action_size: int = 2) -> QLearningAgent:
+        """A fresh agent with these settings and the given random generator."""
+        discretizer = self.make_discretizer()
+        return QLearningAgent(
+            discretizer.shape,
+            action_size,
+            learning_rate=self.learning_rate,
+            gamma=self.gamma,
+            epsilon=self.epsilon,
+            epsilon_decay=self.epsilon_decay,
+            epsilon_min=self.epsilon_min,
+            rng=check_rng(rng),
+            discretizer=discretizer,
+            epsilon_schedule=self.make_epsilon_schedule(),
+            learning_rate_schedule=self.make_learning_rate_schedule(),
+            tie_break=self.tie_break,
+        )
+
+    # ------------------------------------------------------------------ (de)serialisation
+    def replace(self, **changes: Any) -> QLearningConfig:
+        """A copy with some fields changed, checked like a new config."""
+        unknown = set(changes) - {f.name for f in dataclasses.fields(self)}
+        if unknown:
+            raise TypeError(f"QLearningConfig has no field(s) {sorted(unknown)}; see help(QLearningConfig).")
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain JSON-ready values (tuples become lists)."""
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(self).items()}
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> QLearningConfig:
+        """Rebuild from :meth:`to_dict`; unknown keys are an error, not silently dropped."""
+        if not isinstance(data, dict):
+            raise TypeError(f"a config must be a dict of settings, got {type(data).__name__}.")
+        names = {f.name for f in dataclasses.fields(cls)}
+        unknown = set(data) - names
+        if unknown:
+            raise ValueError(f"unknown config field(s) {sorted(unknown)}; expected some of {sorted(names)}.")
+        return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in data.items()})
+
+
+#: The source document's settings, exactly (see the module docstring).
+SOURCE = QLearningConfig(tie_break="first")
+
+#: A setting that solves CartPole-v1. Position and cart velocity get few bins; the pole's
+#: angle and angular velocity get bins inside where the episode actually lives.
+TUNED = QLearningConfig(
+    bin_layout="uniform",
+    bins=(1, 1, 6, 8),
+    low=(-2.4, -3.0, -0.2095, -2.0),
+    high=(2.4, 3.0, 0.2095, 2.0),
+    learning_rate=1.0,
+    learning_rate_decay=0.98,
+    learning_rate_min=0.05,
+    gamma=0.99,
+    epsilon=1.0,
+    epsilon_schedule="exponential",
+    epsilon_decay=0.97,
+    epsilon_min=0.0,
+    episodes=300,
+    max_steps=500,
+)
+
+PRESETS: dict[str, QLearningConfig] = {"source": SOURCE, "tuned": TUNED}
+
+
+def get_preset(name: str) -> QLearningConfig:
+    """A named preset: ``"source"`` or ``"tuned"`` (notebook 07)."""
+    if name not in PRESETS:
+        raise ValueError(f"unknown preset {name!r}; choose one of {', '.join(repr(p) for p in PRESETS)}.")
+    return PRESETS[name]

@@ -1,0 +1,403 @@
+"""Training and greedy evaluation on the Gymnasium 1.x API (notebooks 04, 05 and 07).
+
+Both functions return a result object instead of printing, so that a notebook can plot it, a
+test can assert on it and a script can save it. The loop is the source document's, with the
+Gymnasium 1.x API and the time limit handled correctly::
+
+    obs, info = env.reset(seed=seed)                     # old gym: obs = env.reset()
+    obs, reward, terminated, truncated, info = env.step(action)   # old gym: 4 values
+    agent.update_q_value(s, a, reward, s_next, terminated)        # never `terminated or truncated`
+    if terminated or truncated: break                    # either way the episode is over
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import gymnasium as gym
+import numpy as np
+
+from helpers._validation import check_int, check_rng, check_seed
+from helpers.agent import QLearningAgent
+from helpers.config import QLearningConfig
+
+__all__ = [
+    "EVALUATION_SEED_OFFSET",
+    "SOLVED_WINDOW",
+    "EvaluationResult",
+    "RunResult",
+    "TrainingResult",
+    "evaluate",
+    "make_env",
+    "run_experiment",
+    "train",
+]
+
+#: The solved criterion averages the return over this many consecutive episodes.
+SOLVED_WINDOW = 100
+
+#: Evaluation episodes use seeds from ``training seed + EVALUATION_SEED_OFFSET`` on, so they
+#: never replay the training episodes' starting states.
+EVALUATION_SEED_OFFSET = 1_000_000
+
+Policy = Callable[[np.ndarray], int]
+
+
+def make_env(env_id: str = "CartPole-v1", render_mode: str | None = None) -> gym.Env:
+    """``gym.make(env_id)`` with a clear error for an unknown id (notebook 01).
+
+    Args:
+        env_id: A registered Gymnasium id; CartPole-v1 ends episodes at 500 steps.
+        render_mode: None for training (fastest) or ``"rgb_array"`` for frames to show inline.
+            ``"human"`` opens a window, which cannot work in a notebook on a server.
+    """
+    if render_mode == "human":
+        raise ValueError(
+            'render_mode="human" opens a desktop window, which a notebook on a server or on Binder '
+            'cannot show; use render_mode="rgb_array" and show the frames inline.'
+        )
+    try:
+        return gym.make(env_id, render_mode=render_mode)
+    except gym.error.Error as exc:
+        raise ValueError(f"cannot create the environment {env_id!r}: {exc}") from None
+
+
+def _threshold(env: gym.Env) -> float:
+    spec = getattr(env, "spec", None)
+    value = getattr(spec, "reward_threshold", None)
+    return float(value) if value is not None else math.nan
+
+
+@dataclass(frozen=True)
+class TrainingResult:
+    """What happened during training, one entry per episode (notebook 04).
+
+    Attributes:
+        returns: Total reward of each episode (CartPole: +1 per step the pole stays up).
+        lengths: Steps in each episode.
+        terminated: True where the episode ended by failure (pole fell, cart left the track),
+            False where a time limit cut it (not a failure).
+        epsilons: Exploration rate in force during each episode.
+        learning_rates: Learning rate in force during each episode.
+        total_steps: Environment steps taken, all episodes together.
+        wall_time_s: Seconds the training took.
+        threshold: The environment's solved threshold (CartPole-v1: 475).
+    """
+
+    returns: np.ndarray
+    lengths: np.ndarray
+    terminated: np.ndarray
+    epsilons: np.ndarray
+    learning_rates: np.ndarray
+    total_steps: int
+    wall_time_s: float
+    threshold: float
+    stopped_early: bool = False
+
+    @property
+    def episodes(self) -> int:
+        """Number of training episodes run."""
+        return len(self.returns)
+
+    @property
+    def steps_per_second(self) -> float:
+        """Training throughput, environment steps per second of wall time."""
+        return self.total_steps / self.wall_time_s if self.wall_time_s > 0 else math.inf
+
+    @property
+    def solved_at_episode(self) -> int | None:
+        """First episode at which the mean of the last 100 training returns reached the
+        threshold, or None. Training returns include exploration, so this is a harder bar than
+        a greedy evaluation."""
+        if len(self.returns) < SOLVED_WINDOW or math.isnan(self.threshold):
+            return None
+        window = np.convolve(self.returns, np.ones(SOLVED_WINDOW) / SOLVED_WINDOW, mode="valid")
+        hits = np.flatnonzero(window >= self.threshold)
+        return int(hits[0]) + SOLVED_WINDOW - 1 if len(hits) else None
+
+    @property
+    def solved(self) -> bool:
+        """True if some 100 consecutive training episodes averaged at least the threshold."""
+        return self.solved_at_episode is not None
+
+    def __str__(self) -> str:
+        last = self.returns[-SOLVED_WINDOW:]
+        return (
+            f"trained {self.episodes} episodes ({self.total_steps:,} steps, {self.wall_time_s:.1f} s, "
+            f"{self.steps_per_second:,.0f} steps/s); mean return of the last {len(last)}: "
+            f"{last.mean():.1f}; final epsilon {self.epsilons[-1]:.4f}"
+        )
+
+
+@dataclass(frozen=True)
+class EvaluationResult:
+    """Greedy episodes and the solved verdict (notebook 05).
+
+    Attributes:
+        returns: Total reward of each evaluation episode.
+        lengths: Steps in each episode.
+        terminated: True where the pole fell or the cart left the track.
+        first_seed: Episode ``i`` was reset with ``seed=first_seed + i`` (replayable).
+        threshold: The environment's solved threshold (CartPole-v1: 475).
+        wall_time_s: Seconds the evaluation took.
+    """
+
+    returns: np.ndarray
+    lengths: np.ndarray
+    terminated: np.ndarray
+    first_seed: int
+    threshold: float
+    wall_time_s: float
+
+    @property
+    def episodes(self) -> int:
+        """Number of evaluation episodes."""
+        return len(self.returns)
+
+    @property
+    def mean_return(self) -> float:
+        """Mean total reward over the evaluation episodes."""
+        return float(np.mean(self.returns))
+
+    @property
+    def std_return(self) -> float:
+        """Standard deviation of the total reward over the episodes."""
+        return float(np.std(self.returns))
+
+    @property
+    def solved(self) -> bool:
+        """The Gymnasium criterion: mean return >= threshold over at least 100 episodes."""
+        return self.episodes >= SOLVED_WINDOW and self.mean_return >= self.threshold
+
+    def __str__(self) -> str:
+        verdict = "solved" if self.solved else "not solved"
+        return (
+            f"greedy mean return {self.mean_return:.1f} +- {self.std_return:.1f} over {self.episodes} "
+            f"episodes (threshold {self.threshold:g}): {verdict}"
+        )
+
+
+def train(
+    env: gym.Env,
+    agent: QLearningAgent,
+    *,
+    episodes: int,
+    seed: int,
+    max_steps: int | None = None,
+    progress: bool = False,
+    on_episode_end: Callable[[int, float], bool | None] | None = None,
+) -> TrainingResult:
+    """Train ``agent`` on ``env`` for ``episodes`` episodes (notebook 04).
+
+    The environment is seeded once, on the first ``reset``; later resets continue its random
+    stream, as Gymnasium recommends. Epsilon (and alpha, if it has a schedule) decay after each
+    episode.
+
+    Args:
+        env: A Gymnasium 1.x environment, e.g. ``make_env("CartPole-v1")``.
+        agent: The agent to train, with a ``discretizer``.
+        episodes: Number of training episodes (>= 1).
+        seed: Seed of the first ``env.reset``.
+        max_steps: Optional cap on steps per episode, below the env's own time limit. Reaching
+            it is a truncation: the last update still bootstraps.
+        progress: Show a progress bar (for notebooks; off in scripts and tests).
+        on_episode_end: Called as ``f(episode, episode_return)`` after each episode; return
+            True to stop training early.
+
+    Returns:
+        A :class:`TrainingResult`.
+    """
+    episodes = check_int("episodes", episodes, minimum=1)
+    seed = check_seed("seed", seed)
+    cap = math.inf if max_steps is None else check_int("max_steps", max_steps, minimum=1)
+    if not isinstance(agent, QLearningAgent):
+        raise TypeError(f"agent must be a QLearningAgent, got {type(agent).__name__}.")
+    if agent.discretizer is None:
+        raise ValueError(
+            "the agent needs a discretizer to train: create it with discretizer=... or with config.make_agent(rng)."
+        )
+    to_state = agent.discretizer.flat_index
+    choose = agent.choose_action
+    update = agent.update_q_value
+
+    returns = np.zeros(episodes)
+    lengths = np.zeros(episodes, dtype=np.int64)
+    ended = np.zeros(episodes, dtype=bool)
+    epsilons = np.zeros(episodes)
+    alphas = np.zeros(episodes)
+    bar = _progress_bar(episodes, "training", progress)
+    stopped = False
+    done_episodes = episodes
+    start = time.perf_counter()
+    for episode in range(episodes):
+        epsilons[episode] = agent.epsilon
+        alphas[episode] = agent.alpha
+        obs, _ = env.reset(seed=seed if episode == 0 else None)
+        state = to_state(obs)
+        total, steps, terminated = 0.0, 0, False
+        while steps < cap:
+            action = choose(state)
+            obs, reward, terminated, truncated, _ = env.step(action)
+            next_state = to_state(obs)
+            # Bootstrap unless the episode *terminated*; a time limit is not a failure.
+            update(state, action, reward, next_state, terminated)
+            state = next_state
+            total += reward
+            steps += 1
+            if terminated or truncated:
+                break
+        returns[episode], lengths[episode], ended[episode] = total, steps, bool(terminated)
+        agent.decay_epsilon()
+        agent.decay_learning_rate()
+        if bar is not None:
+            bar.update(1)
+            if episode % 10 == 9 or episode == episodes - 1:
+                bar.set_postfix(
+                    ret=f"{returns[max(0, episode - 99) : episode + 1].mean():.0f}", eps=f"{agent.epsilon:.3f}"
+                )
+        if on_episode_end is not None and on_episode_end(episode, total):
+            stopped = episode < episodes - 1
+            done_episodes = episode + 1
+            break
+    wall = time.perf_counter() - start
+    if bar is not None:
+        bar.close()
+    n = done_episodes
+    return TrainingResult(
+        returns=returns[:n],
+        lengths=lengths[:n],
+        terminated=ended[:n],
+        epsilons=epsilons[:n],
+        learning_rates=alphas[:n],
+        total_steps=int(lengths[:n].sum()),
+        wall_time_s=wall,
+        threshold=_threshold(env),
+        stopped_early=stopped,
+    )
+
+
+def evaluate(
+    env: gym.Env,
+    policy: QLearningAgent | Policy,
+    *,
+    episodes: int = 100,
+    seed: int,
+    max_steps: int | None = None,
+    progress: bool = False,
+) -> EvaluationResult:
+    """Play ``episodes`` greedy episodes and report the returns (notebook 05).
+
+    Episode ``i`` starts from ``env.reset(seed=seed + i)``, so any single episode can be
+    replayed (and watched) later. Nothing is learned and epsilon is left untouched.
+
+    Args:
+        env: A Gymnasium 1.x environment.
+        policy: A trained agent (its :meth:`~helpers.QLearningAgent.greedy_action` is used) or
+            any function from an observation to an action.
+        episodes: Number of episodes; the solved criterion needs at least 100.
+        seed: Seed of the first episode.
+        max_steps: Optional cap on steps per episode (None: the env's own limit).
+        progress: Show a progress bar.
+    """
+    episodes = check_int("episodes", episodes, minimum=1)
+    seed = check_seed("seed", seed)
+    cap = math.inf if max_steps is None else check_int("max_steps", max_steps, minimum=1)
+    act = _as_policy(policy, env)
+    returns = np.zeros(episodes)
+    lengths = np.zeros(episodes, dtype=np.int64)
+    ended = np.zeros(episodes, dtype=bool)
+    bar = _progress_bar(episodes, "evaluating", progress)
+    start = time.perf_counter()
+    for episode in range(episodes):
+        obs, _ = env.reset(seed=seed + episode)
+        total, steps, terminated = 0.0, 0, False
+        while steps < cap:
+            obs, reward, terminated, truncated, _ = env.step(act(obs))
+            total += reward
+            steps += 1
+            if terminated or truncated:
+                break
+        returns[episode], lengths[episode], ended[episode] = total, steps, bool(terminated)
+        if bar is not None:
+            bar.update(1)
+    wall = time.perf_counter() - start
+    if bar is not None:
+        bar.close()
+    return EvaluationResult(returns, lengths, ended, seed, _threshold(env), wall)
+
+
+def _as_policy(policy: QLearningAgent | Policy, env: gym.Env) -> Policy:
+    """Wrap a policy so that a wrong return value gets a plain message, not a deep traceback."""
+    if isinstance(policy, QLearningAgent):
+        return policy.greedy_action
+    if not callable(policy):
+        raise TypeError(f"policy must be an agent or a function from observation to action, got {policy!r}.")
+    n_actions = getattr(env.action_space, "n", None)
+
+    def act(obs: np.ndarray) -> int:
+        action = policy(obs)
+        if isinstance(action, bool) or not isinstance(action, numbers.Integral):
+            raise TypeError(
+                f"the policy must return one action as an int, but it returned {action!r} ({type(action).__name__})."
+            )
+        if n_actions is not None and not 0 <= action < n_actions:
+            raise ValueError(f"the policy returned action {action}, but actions go from 0 to {int(n_actions) - 1}.")
+        return int(action)
+
+    return act
+
+
+def _progress_bar(total: int, description: str, enabled: bool):
+    if not enabled:
+        return None
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, desc=description, unit="ep", leave=False)
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """A trained agent with its training and evaluation results (notebook 07)."""
+
+    config: QLearningConfig
+    seed: int
+    agent: QLearningAgent
+    training: TrainingResult
+    evaluation: EvaluationResult
+
+    def __str__(self) -> str:
+        return f"{self.training}\n{self.evaluation}"
+
+
+def run_experiment(
+    config: QLearningConfig,
+    seed: int,
+    *,
+    progress: bool = False,
+    rng: np.random.Generator | None = None,
+) -> RunResult:
+    """The complete project in one call: build, train, evaluate (notebook 07, source section 7).
+
+    Training starts from ``env.reset(seed=seed)`` with the agent's generator
+    ``np.random.default_rng(seed)``; evaluation runs ``config.eval_episodes`` greedy episodes
+    on seeds from ``seed + EVALUATION_SEED_OFFSET`` on, with CartPole-v1's own 500-step limit
+    whatever the training cap was, so that every preset is judged by the same rule.
+    """
+    if not isinstance(config, QLearningConfig):
+        raise TypeError(f"config must be a QLearningConfig (e.g. get_preset('tuned')), got {type(config).__name__}.")
+    seed = check_seed("seed", seed)
+    rng = np.random.default_rng(seed) if rng is None else check_rng(rng)
+    env = make_env(config.env_id)
+    try:
+        agent = config.make_agent(rng, action_size=int(env.action_space.n))
+        training = train(env, agent, episodes=config.episodes, seed=seed, max_steps=config.max_steps, progress=progress)
+        evaluation = evaluate(
+            env, agent, episodes=config.eval_episodes, seed=seed + EVALUATION_SEED_OFFSET, progress=progress
+        )
+    finally:
+        env.close()
+    return RunResult(config, seed, agent, training, evaluation)

@@ -1,0 +1,46 @@
+"""Moving average known answers and the content of the learning-curve figure."""
+
+import numpy as np
+import pytest
+
+from helpers import moving_average, plot_learning_curve
+
+
+def test_moving_average_known_answer():
+    np.testing.assert_allclose(moving_average([1, 2, 3, 4], 2), [1.5, 2.5, 3.5])
+    np.testing.assert_allclose(moving_average([5, 5, 5], 3), [5.0])
+
+
+def test_moving_average_matches_the_source_convolution(rng):
+    x = rng.normal(size=300)
+    np.testing.assert_allclose(moving_average(x, 50), np.convolve(x, np.ones(50) / 50, mode="valid"))
+
+
+def test_moving_average_bad_window():
+    with pytest.raises(ValueError, match="window must be at least 1, got 0"):
+        moving_average([1, 2], 0)
+    with pytest.raises(ValueError, match=r"window \(5\) is longer than the data \(2 values\)"):
+        moving_average([1, 2], 5)
+
+
+def test_learning_curve_content():
+    returns = np.arange(1, 101, dtype=float)
+    fig = plot_learning_curve(returns, window=10, threshold=475)
+    (ax,) = fig.axes
+    raw, smooth, threshold = ax.get_lines()
+    np.testing.assert_array_equal(raw.get_ydata(), returns)
+    np.testing.assert_array_equal(smooth.get_xdata(), np.arange(10, 101))
+    np.testing.assert_allclose(smooth.get_ydata(), moving_average(returns, 10))
+    assert list(threshold.get_ydata()) == [475, 475]
+    assert ax.get_xlabel() == "episode"
+    assert "return" in ax.get_ylabel()
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == [
+        "return per episode",
+        "10-episode moving average",
+        "solved threshold (475)",
+    ]
+
+
+def test_learning_curve_needs_data():
+    with pytest.raises(ValueError, match="returns is empty"):
+        plot_learning_curve([])

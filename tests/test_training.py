@@ -1,0 +1,195 @@
+"""The training loop and greedy evaluation: API, bootstrap rule, seeding, results."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium import spaces
+
+from helpers import (
+    Discretizer,
+    QLearningAgent,
+    TrainingResult,
+    evaluate,
+    get_preset,
+    make_env,
+    run_experiment,
+    schedule_values,
+    train,
+)
+
+
+class Corridor(gym.Env):
+    """A tiny environment: the observation is the step count; it ends at a chosen step."""
+
+    observation_space = spaces.Box(-10.0, 10.0, (1,), np.float32)
+    action_space = spaces.Discrete(2)
+
+    def __init__(self, *, terminate_at=None, truncate_at=None):
+        self.terminate_at, self.truncate_at, self.t = terminate_at, truncate_at, 0
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.t = 0
+        return np.zeros(1, np.float32), {}
+
+    def step(self, action):
+        self.t += 1
+        return np.array([self.t], np.float32), 1.0, self.t == self.terminate_at, self.t == self.truncate_at, {}
+
+
+class RecordingAgent(QLearningAgent):
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.calls = []
+
+    def update_q_value(self, state, action, reward, next_state, terminated):
+        self.calls.append((state, action, reward, next_state, terminated))
+        return super().update_q_value(state, action, reward, next_state, terminated)
+
+
+def corridor_agent(**kwargs):
+    d = Discretizer.uniform(low=[-0.5], high=[5.5], bins=[6])  # state = step count 0..5
+    return RecordingAgent(
+        d.shape, 2, learning_rate=1.0, gamma=1.0, epsilon=0.0, rng=np.random.default_rng(0), discretizer=d, **kwargs
+    )
+
+
+def test_truncation_bootstraps_and_termination_does_not():
+    truncated = corridor_agent()
+    terminated = corridor_agent()
+    for agent in (truncated, terminated):
+        agent.q_table[3] = [7.0, 7.0]  # the value of the state reached at step 3
+    train(Corridor(truncate_at=3), truncated, episodes=1, seed=0)
+    train(Corridor(terminate_at=3), terminated, episodes=1, seed=0)
+    assert [c[4] for c in truncated.calls] == [False, False, False]
+    assert [c[4] for c in terminated.calls] == [False, False, True]
+    a_trunc, a_term = truncated.calls[-1][1], terminated.calls[-1][1]
+    assert truncated.q_table[2, a_trunc] == pytest.approx(1.0 + 7.0)  # r + gamma * max Q(s')
+    assert terminated.q_table[2, a_term] == pytest.approx(1.0)  # r only: the episode is over
+
+
+def test_max_steps_cap_is_a_truncation():
+    agent = corridor_agent()
+    result = train(Corridor(terminate_at=50), agent, episodes=2, seed=0, max_steps=4)
+    assert result.lengths.tolist() == [4, 4]
+    assert not result.terminated.any()
+    assert not any(c[4] for c in agent.calls)
+
+
+def test_same_seed_same_q_table_different_seed_different():
+    config = get_preset("tuned").replace(episodes=60)
+
+    def run(seed):
+        env = make_env()
+        agent = config.make_agent(np.random.default_rng(seed))
+        result = train(env, agent, episodes=config.episodes, seed=seed, max_steps=config.max_steps)
+        return agent.q_table.copy(), result
+
+    q1, r1 = run(7)
+    q2, r2 = run(7)
+    q3, _ = run(8)
+    np.testing.assert_array_equal(q1, q2)
+    np.testing.assert_array_equal(r1.returns, r2.returns)
+    assert not np.array_equal(q1, q3)
+
+
+def test_training_result_records_each_episode():
+    config = get_preset("source").replace(episodes=30)
+    agent = config.make_agent(np.random.default_rng(0))
+    result = train(make_env(), agent, episodes=30, seed=0, max_steps=config.max_steps)
+    assert result.episodes == 30
+    assert result.total_steps == result.lengths.sum() == result.returns.sum()  # +1 per step
+    np.testing.assert_allclose(result.epsilons, schedule_values(config.make_epsilon_schedule(), 1.0, 30))
+    assert result.terminated.dtype == bool and result.terminated.all()  # a fresh agent always drops the pole
+    assert result.threshold == 475.0
+    assert result.wall_time_s > 0 and result.steps_per_second > 0
+    assert not result.solved and result.solved_at_episode is None
+    assert "trained 30 episodes" in str(result)
+
+
+def test_stop_early_from_the_callback():
+    agent = get_preset("source").make_agent(np.random.default_rng(0))
+    seen = []
+    result = train(make_env(), agent, episodes=100, seed=0, on_episode_end=lambda ep, ret: seen.append(ret) or ep == 4)
+    assert result.episodes == 5 == len(seen)
+    assert result.stopped_early
+
+
+def test_solved_needs_a_100_episode_window():
+    def result(returns):
+        n = len(returns)
+        z = np.zeros(n)
+        return TrainingResult(np.asarray(returns, float), z, z.astype(bool), z, z, 0, 1.0, 475.0)
+
+    assert result([500.0] * 99).solved_at_episode is None
+    assert result([0.0] * 50 + [500.0] * 94).solved_at_episode is None  # best window: 94 * 500 / 100 = 470
+    # Episodes 45..144 hold 5 zeros and 95 returns of 500: a mean of exactly 475, first reached at 144.
+    assert result([0.0] * 50 + [500.0] * 100).solved_at_episode == 144
+    assert result([0.0] * 5 + [500.0] * 100).solved_at_episode == 99
+    assert result([500.0] * 100).solved
+
+
+def test_evaluate_is_greedy_and_replayable():
+    agent = get_preset("tuned").make_agent(np.random.default_rng(0))
+    agent.q_table[..., 1] = 1.0  # always push right: the pole falls within ~10 steps
+    agent.epsilon = 1.0  # evaluation must ignore epsilon
+    env = make_env()
+    result = evaluate(env, agent, episodes=10, seed=100)
+    assert result.lengths.max() < 20
+    assert result.terminated.all()
+    assert not result.solved
+    again = evaluate(env, agent, episodes=1, seed=103)
+    assert again.returns[0] == result.returns[3]  # episode i used seed + i
+    assert agent.epsilon == 1.0
+
+
+def test_evaluate_accepts_a_plain_function_and_checks_what_it_returns():
+    env = make_env()
+    # A classic hand-written policy: push towards the side the pole leans to.
+    result = evaluate(env, lambda obs: int(obs[2] > 0), episodes=5, seed=0)
+    assert result.mean_return > 20
+    with pytest.raises(TypeError, match=r"return one action as an int, but it returned array"):
+        evaluate(env, lambda obs: np.array([1]), episodes=1, seed=0)
+    with pytest.raises(ValueError, match="returned action 2, but actions go from 0 to 1"):
+        evaluate(env, lambda obs: 2, episodes=1, seed=0)
+    with pytest.raises(TypeError, match="policy must be an agent or a function"):
+        evaluate(env, "left", episodes=1, seed=0)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "words"),
+    [
+        ({"episodes": 0, "seed": 0}, ValueError, "episodes must be at least 1, got 0"),
+        ({"episodes": 1, "seed": -1}, ValueError, "seed must be at least 0, got -1"),
+        ({"episodes": 1, "seed": 0, "max_steps": 0}, ValueError, "max_steps must be at least 1"),
+    ],
+)
+def test_bad_training_arguments(kwargs, error, words):
+    agent = get_preset("source").make_agent(np.random.default_rng(0))
+    with pytest.raises(error) as info:
+        train(make_env(), agent, **kwargs)
+    assert words in str(info.value)
+
+
+def test_make_env_refuses_human_rendering_and_unknown_ids():
+    with pytest.raises(ValueError, match='render_mode="rgb_array"'):
+        make_env(render_mode="human")
+    with pytest.raises(ValueError, match="cannot create the environment 'CartPole-v9'"):
+        make_env("CartPole-v9")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_tuned_preset_solves_cartpole_v1(seed):
+    result = run_experiment(get_preset("tuned"), seed)
+    assert result.evaluation.episodes == 100
+    assert result.evaluation.lengths.max() <= 500
+    assert result.evaluation.solved, str(result.evaluation)
+
+
+@pytest.mark.slow
+def test_source_preset_stays_far_below_the_threshold():
+    result = run_experiment(get_preset("source"), 0)
+    assert result.training.lengths.max() <= 200  # the source caps its episodes at 200 steps
+    assert result.evaluation.mean_return < 0.5 * 475, str(result.evaluation)
+    assert not result.evaluation.solved
