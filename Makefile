@@ -14,13 +14,14 @@ FIRST_NOTEBOOK := notebooks/00_introduction.ipynb
 LAB_PORT ?= 8888
 LAB_ARGS ?=
 
-.PHONY: lab test lint bench clean help
+.PHONY: lab test lint bench student clean help
 
 help:
 	@echo "make lab    open the course in JupyterLab (sets up .venv the first time)"
 	@echo "make test   run all tests (unit tests + every notebook)"
 	@echo "make lint   ruff on the helpers, tests and notebooks"
 	@echo "make bench  speed and memory benchmarks"
+	@echo "make student  write student copies of the notebooks into student/"
 
 $(STAMP): requirements.txt pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -45,6 +46,9 @@ test: $(STAMP)
 lint: $(STAMP)
 	$(BIN)/python -m ruff check helpers tests benchmarks notebooks
 	$(BIN)/python -m ruff format --check helpers tests benchmarks
+
+student: $(STAMP)
+	$(BIN)/python -m helpers student --source notebooks --out student
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/training_speed.py

@@ -17,6 +17,18 @@ _os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 _os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
 
 from helpers.agent import QLearningAgent
+from helpers.checks import (
+    ExerciseIncomplete,
+    check_choose_action,
+    check_decay_epsilon,
+    check_discretize_state,
+    check_evaluate_agent,
+    check_expected_value,
+    check_moving_average,
+    check_next_state_probabilities,
+    check_train_agent,
+    check_update_q_value,
+)
 from helpers.config import PRESETS, QLearningConfig, get_preset
 from helpers.discretization import SOURCE_HIGH, SOURCE_LOW, Discretizer, create_bins, discretize_state
 from helpers.persistence import load_agent, load_agent_info, save_agent
@@ -45,6 +57,7 @@ __all__ = [
     "SOURCE_LOW",
     "Discretizer",
     "EvaluationResult",
+    "ExerciseIncomplete",
     "ExponentialDecay",
     "LinearDecay",
     "QLearningAgent",
@@ -52,6 +65,15 @@ __all__ = [
     "RunResult",
     "SourceDecay",
     "TrainingResult",
+    "check_choose_action",
+    "check_decay_epsilon",
+    "check_discretize_state",
+    "check_evaluate_agent",
+    "check_expected_value",
+    "check_moving_average",
+    "check_next_state_probabilities",
+    "check_train_agent",
+    "check_update_q_value",
     "create_bins",
     "discretize_state",
     "evaluate",

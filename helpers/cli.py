@@ -5,6 +5,7 @@ Examples::
     python -m helpers run --preset tuned --seed 0 --out runs/tuned-0
     python -m helpers run --preset source --seed 0 --out runs/source-0
     python -m helpers evaluate runs/tuned-0/agent --episodes 100 --seed 123
+    python -m helpers student            # student copies of the notebooks, into student/
 
 ``run`` trains, evaluates greedily on CartPole-v1 (100 episodes, 500-step limit), and writes into
 the output folder:
@@ -107,6 +108,15 @@ def build_parser() -> argparse.ArgumentParser:
         help="seed of the first evaluation episode (default: a seed no training run uses)",
     )
     ev.add_argument("--env", default="CartPole-v1", help="Gymnasium environment id (default: CartPole-v1)")
+
+    st = commands.add_parser(
+        "student",
+        help="write the student copies of the notebooks (solutions replaced by stubs, outputs cleared)",
+        description="Write student copies: every ### BEGIN SOLUTION ... ### END SOLUTION block becomes "
+        "'# YOUR CODE HERE' + 'raise NotImplementedError()', and all outputs are cleared.",
+    )
+    st.add_argument("--source", type=Path, default=Path("notebooks"), help="solution notebooks (default: notebooks)")
+    st.add_argument("--out", type=Path, default=Path("student"), help="where to write the copies (default: student)")
     return parser
 
 
@@ -171,9 +181,20 @@ def _evaluate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _student(args: argparse.Namespace) -> int:
+    from helpers.student import write_student_copies
+
+    try:
+        written = write_student_copies(args.source, args.out)
+    except (FileNotFoundError, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(f"Wrote {len(written)} student notebooks to {args.out}/")
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``python -m helpers``; returns the exit status."""
     args = build_parser().parse_args(argv)
-    if args.command == "run":
-        return _run(args)
-    return _evaluate(args)
+    commands = {"run": _run, "evaluate": _evaluate, "student": _student}
+    return commands[args.command](args)

@@ -1,0 +1,95 @@
+"""Student copies: no solution code, friendly stop at the first exercise, solutions fit back."""
+
+import re
+from pathlib import Path
+
+import nbformat
+import pytest
+from nbclient import NotebookClient
+from nbclient.exceptions import CellExecutionError
+
+from helpers.student import BEGIN, END, STUB, strip_solutions, student_notebook, write_student_copies
+
+ROOT = Path(__file__).resolve().parents[1]
+NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
+WITH_EXERCISES = [p for p in NOTEBOOKS if BEGIN in p.read_text()]
+
+
+def solutions(source: str) -> list[str]:
+    return re.findall(r"### BEGIN SOLUTION[ \t]*\n(.*?)^[ \t]*### END SOLUTION", source, re.M | re.S)
+
+
+def test_strip_keeps_indentation_and_the_rest():
+    source = "def f(x):\n    '''Doc.'''\n    ### BEGIN SOLUTION\n    y = x + 1\n    return y\n    ### END SOLUTION\n"
+    assert (
+        strip_solutions(source) == "def f(x):\n    '''Doc.'''\n    # YOUR CODE HERE\n    raise NotImplementedError()\n"
+    )
+    with pytest.raises(ValueError, match="unbalanced"):
+        strip_solutions("### BEGIN SOLUTION\nx = 1\n")
+
+
+def test_make_student_writes_every_notebook(tmp_path):
+    written = write_student_copies(ROOT / "notebooks", tmp_path)
+    assert [p.name for p in written] == [p.name for p in NOTEBOOKS]
+
+
+@pytest.mark.parametrize("path", WITH_EXERCISES, ids=lambda p: p.name)
+def test_student_copy_holds_no_solution(path):
+    original = nbformat.read(path, as_version=4)
+    student = student_notebook(original)
+    for before, after in zip(original.cells, student.cells, strict=True):
+        assert before.id == after.id and before.metadata == after.metadata
+        if before.cell_type != "code":
+            assert before.source == after.source
+            continue
+        assert after.outputs == [] and after.execution_count is None
+        assert BEGIN not in after.source and END not in after.source
+        for solution in solutions(before.source):
+            for line in solution.strip().splitlines():
+                if line.strip() and not line.strip().startswith("#"):
+                    assert line not in after.source, f"solution line left in the student copy: {line!r}"
+        if BEGIN in before.source:
+            assert STUB[0] in after.source and STUB[1] in after.source
+            compile(after.source, path.name, "exec")  # the stub is valid Python
+
+
+@pytest.mark.parametrize("path", WITH_EXERCISES, ids=lambda p: p.name)
+def test_solutions_put_back_give_the_solution_notebook(path):
+    original = nbformat.read(path, as_version=4)
+    student = student_notebook(original)
+    for before, after in zip(original.cells, student.cells, strict=True):
+        restored = after.source
+        for solution in solutions(before.source):
+            indent = re.search(r"^([ \t]*)# YOUR CODE HERE", restored, re.M).group(1)
+            restored = restored.replace(
+                f"{indent}{STUB[0]}\n{indent}{STUB[1]}", f"{indent}{BEGIN}\n{solution}{indent}{END}", 1
+            )
+        assert restored == before.source
+    # ...and nbval executes the solution notebook itself, so every check passes with them in place.
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path", WITH_EXERCISES[:3], ids=lambda p: p.name)
+def test_running_a_student_copy_stops_at_the_first_exercise_with_a_plain_message(path):
+    student = student_notebook(nbformat.read(path, as_version=4))
+    client = NotebookClient(
+        student, timeout=300, kernel_name="python3", resources={"metadata": {"path": str(path.parent)}}
+    )
+    with pytest.raises(CellExecutionError):
+        client.execute()
+    errors = [
+        (i, out)
+        for i, c in enumerate(student.cells)
+        if c.cell_type == "code"
+        for out in c.get("outputs", [])
+        if out.output_type == "error"
+    ]
+    assert len(errors) == 1
+    index, error = errors[0]
+    first_exercise = next(i for i, c in enumerate(student.cells) if c.metadata.get("nbgrader", {}).get("solution"))
+    assert index == first_exercise + 1, "the run should stop at the check of the first exercise"
+    assert error.ename == "ExerciseIncomplete"
+    shown = "\n".join(error.traceback)
+    assert "is not written yet" in shown and "raise NotImplementedError()" in shown
+    assert "helpers" not in shown and "Traceback" not in shown and "File " not in shown
+    assert len(error.traceback) == 1
