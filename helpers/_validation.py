@@ -50,10 +50,8 @@ def check_number(
 def check_rng(rng: object) -> np.random.Generator:
     """Insist on an explicit ``np.random.Generator`` (never the global ``np.random`` state)."""
     if not isinstance(rng, np.random.Generator):
-        raise TypeError(
-            "rng must be a NumPy random Generator, made with np.random.default_rng(seed); "
-            f"got {rng!r} of type {type(rng).__name__}."
-        )
+        got = "the np.random module" if rng is np.random else f"{type(rng).__name__} {rng!r:.40}"
+        raise TypeError(f"rng must be a NumPy random Generator, made with np.random.default_rng(seed); got {got}.")
     return rng
 
 

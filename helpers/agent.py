@@ -99,6 +99,7 @@ class QLearningAgent:
         self.epsilon_decay: float = check_number("epsilon_decay", epsilon_decay, low=0.0, high=1.0, low_open=True)
         self.epsilon_min: float = check_number("epsilon_min", epsilon_min, low=0.0, high=1.0)
         self.rng: np.random.Generator = check_rng(rng)
+        self._uniforms: list[float] = []
         if discretizer is not None:
             if not isinstance(discretizer, Discretizer):
                 raise TypeError(f"discretizer must be a helpers.Discretizer, got {type(discretizer).__name__}.")
@@ -154,11 +155,22 @@ class QLearningAgent:
         Taught in notebook 03. Ties among the best actions are broken at random.
         """
         s = self.flat_state(state)
-        if self.rng.random() < self.epsilon:
-            # Explore. floor(U * n) with U uniform on [0, 1) is uniform on {0, ..., n-1};
-            # it is three times faster than rng.integers for a single draw.
-            return int(self.rng.random() * self.action_size)
+        if self._uniform() < self.epsilon:
+            # Explore. floor(U * n) with U uniform on [0, 1) is uniform on {0, ..., n-1}.
+            return int(self._uniform() * self.action_size)
         return self._greedy(s)
+
+    def _uniform(self) -> float:
+        """One uniform number on [0, 1) from ``rng``, drawn in blocks of 1024.
+
+        A single ``rng.random()`` call costs about half a microsecond, as much as the rest of the
+        agent's work per step; a block costs the same per call and the sequence is still fixed by
+        the seed.
+        """
+        buffer = self._uniforms
+        if not buffer:
+            buffer.extend(self.rng.random(1024).tolist())
+        return buffer.pop()
 
     def greedy_action(self, observation: ArrayLike) -> int:
         """The best action for a raw observation, never exploring (notebook 05).
@@ -178,7 +190,7 @@ class QLearningAgent:
         if row.count(best) == 1 or self.tie_break == "first":
             return row.index(best)
         ties = [a for a, value in enumerate(row) if value == best]
-        return ties[int(self.rng.random() * len(ties))]
+        return ties[int(self._uniform() * len(ties))]
 
     # ------------------------------------------------------------------ learning
     def update_q_value(self, state: State, action: int, reward: float, next_state: State, terminated: bool) -> float:
@@ -200,9 +212,10 @@ class QLearningAgent:
         # of acting greedily from s', unless the episode really ended there.
         td_target = reward if terminated else reward + self.gamma * max(q[s_next].tolist())
         # How wrong was our estimate?
-        td_error = td_target - q[s, action]
+        old = q.item(s, action)  # a Python float: scalar arithmetic without NumPy overhead
+        td_error = td_target - old
         # Move a fraction alpha of the way towards the target.
-        q[s, action] += self.alpha * td_error
+        q[s, action] = old + self.alpha * td_error
         return float(td_error)
 
     def decay_epsilon(self) -> None:

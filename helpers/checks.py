@@ -27,6 +27,7 @@ from gymnasium import spaces
 
 from helpers.discretization import create_bins, discretize_state
 from helpers.plotting import moving_average
+from helpers.schedules import ExponentialDecay
 
 __all__ = [
     "ExerciseIncomplete",
@@ -438,9 +439,17 @@ def check_train_agent(train_agent: Callable[..., Any]) -> None:
     class Watched(QLearningAgent):
         def __init__(self) -> None:
             d = Discretizer([np.arange(0.5, 20.0), [], [], []])
-            super().__init__(d.shape, 2, epsilon=1.0, rng=np.random.default_rng(0), discretizer=d)
+            super().__init__(
+                d.shape,
+                2,
+                epsilon=1.0,
+                rng=np.random.default_rng(0),
+                discretizer=d,
+                learning_rate_schedule=ExponentialDecay(0.99, 0.01),
+            )
             self.updates: list[tuple] = []
             self.decays = 0
+            self.alpha_decays = 0
 
         def update_q_value(self, state, action, reward, next_state, terminated):
             self.updates.append((state, action, reward, next_state, terminated))
@@ -449,6 +458,10 @@ def check_train_agent(train_agent: Callable[..., Any]) -> None:
         def decay_epsilon(self) -> None:
             self.decays += 1
             super().decay_epsilon()
+
+        def decay_learning_rate(self) -> None:
+            self.alpha_decays += 1
+            super().decay_learning_rate()
 
     for truncate in (False, True):
         env, agent = _Corridor(length=5, truncate=truncate), Watched()
@@ -498,6 +511,11 @@ def check_train_agent(train_agent: Callable[..., Any]) -> None:
         if agent.decays != 3:
             raise ExerciseIncomplete(
                 f"{name} called agent.decay_epsilon {agent.decays} times in 3 episodes; once per episode is expected."
+            )
+        if agent.alpha_decays != 3:
+            raise ExerciseIncomplete(
+                f"{name} called agent.decay_learning_rate {agent.alpha_decays} times in 3 episodes; call it once per "
+                "episode, next to agent.decay_epsilon(), so that the learning rate follows its schedule too."
             )
     _ok(f"{name} runs episodes on the Gymnasium 1.x API and bootstraps through time limits.")
 

@@ -146,10 +146,12 @@ class Discretizer:
         for i in range(len(self.shape) - 2, -1, -1):
             strides[i] = strides[i + 1] * self.shape[i + 1]
         self.strides: tuple[int, ...] = tuple(strides)
+        self._single_shape = (len(self.shape),)
         # Plain Python lists for the single-observation path: bisect on floats avoids the
         # ~1 microsecond of overhead that every NumPy call on a tiny array costs.
         self._cut_lists = [c.tolist() for c in self.cuts]
-        self._walk = list(zip(self._cut_lists, self.strides, strict=True))
+        # Only variables with more than one bin change the flat index: (position, cuts, stride).
+        self._walk = [(i, c, s) for i, (c, s) in enumerate(zip(self._cut_lists, self.strides, strict=True)) if c]
 
     # ------------------------------------------------------------------ constructors
     @classmethod
@@ -238,13 +240,21 @@ class Discretizer:
             return self._batch_indices(observation) @ np.asarray(self.strides, dtype=np.int64)
         values = self._values(observation)
         index = 0
-        for (c, stride), x in zip(self._walk, values, strict=True):
-            index += bisect.bisect_right(c, x) * stride
+        for i, c, stride in self._walk:
+            index += bisect.bisect_right(c, values[i]) * stride
         return index
 
     # ------------------------------------------------------------------ internals
     def _values(self, observation: ArrayLike) -> list[float]:
         """One observation as a list of Python floats, after checking its length and values."""
+        obs = observation
+        if type(obs) is np.ndarray and obs.shape == self._single_shape and obs.dtype.kind == "f":
+            # The training loop's case (a float32 observation from env.step): tolist() gives
+            # Python floats, and a sum is NaN or infinite exactly when some value is not finite
+            # (or in the harmless case of an overflow to inf, which is then reported too).
+            values = obs.tolist()
+            if math.isfinite(sum(values)):
+                return values
         try:
             values = observation.tolist() if isinstance(observation, np.ndarray) else list(observation)
         except TypeError:

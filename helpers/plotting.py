@@ -75,5 +75,5 @@ def plot_learning_curve(
     ax.set_ylabel("return (steps the pole stayed up)")
     ax.set_title(title)
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="upper left")
+    ax.legend(loc="lower right")
     return fig

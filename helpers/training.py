@@ -176,7 +176,7 @@ class EvaluationResult:
     def __str__(self) -> str:
         verdict = "solved" if self.solved else "not solved"
         return (
-            f"greedy mean return {self.mean_return:.1f} +- {self.std_return:.1f} over {self.episodes} "
+            f"mean return {self.mean_return:.1f} +- {self.std_return:.1f} over {self.episodes} "
             f"episodes (threshold {self.threshold:g}): {verdict}"
         )
 

@@ -184,7 +184,7 @@ def test_decay_epsilon(capsys):
     fails(checks.check_decay_epsilon, lambda e, d, f: e * d if e > f else e, "below the floor")
 
 
-def train_reference(env, agent, num_episodes, seed, *, done_flag=lambda te, tr: te, old_api=False):
+def train_reference(env, agent, num_episodes, seed, *, done_flag=lambda te, tr: te, old_api=False, decay_alpha=True):
     returns = []
     for episode in range(num_episodes):
         obs, _ = env.reset(seed=seed if episode == 0 else None)
@@ -201,6 +201,8 @@ def train_reference(env, agent, num_episodes, seed, *, done_flag=lambda te, tr: 
             state, total = next_state, total + reward
             done = terminated or truncated
         agent.decay_epsilon()
+        if decay_alpha:
+            agent.decay_learning_rate()
         returns.append(total)
     return returns
 
@@ -223,6 +225,7 @@ def test_train_agent_mistakes():
         return train_reference(env, agent, num_episodes, seed)
 
     fails(checks.check_train_agent, no_seed, "seed the first reset")
+    fails(checks.check_train_agent, lambda *a: train_reference(*a, decay_alpha=False), "decay_learning_rate")
 
 
 # -------------------------------------------------------------- 05
