@@ -10,7 +10,8 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 FIRST_NOTEBOOK := notebooks/00_introduction.ipynb
-# JupyterLab listens on this machine only (127.0.0.1) and always with a random token.
+# JupyterLab listens on this machine only (127.0.0.1) and always with a random token, passed
+# in the environment (JUPYTER_TOKEN) so that other users cannot read it from the process list.
 LAB_PORT ?= 8888
 LAB_ARGS ?=
 
@@ -31,13 +32,13 @@ $(STAMP): requirements.txt pyproject.toml
 	@touch $(STAMP)
 
 lab: $(STAMP)
-	@token=$$($(BIN)/python -c "import secrets; print(secrets.token_urlsafe(32))"); \
+	@JUPYTER_TOKEN=$$($(BIN)/python -c "import secrets; print(secrets.token_urlsafe(32))"); export JUPYTER_TOKEN; \
 	target=$(FIRST_NOTEBOOK); test -f "$$target" || target=notebooks; \
 	as_root=; test "$$(id -u)" != 0 || as_root=--allow-root; \
-	echo "Opening the course at http://127.0.0.1:$(LAB_PORT)/lab?token=$$token"; \
+	echo "Opening the course at http://127.0.0.1:$(LAB_PORT)/lab?token=$$JUPYTER_TOKEN"; \
 	$(BIN)/jupyter lab "$$target" \
-		--ServerApp.ip=127.0.0.1 --ServerApp.port=$(LAB_PORT) \
-		--IdentityProvider.token="$$token" --ServerApp.root_dir="$(CURDIR)" $$as_root $(LAB_ARGS)
+		--ServerApp.ip=127.0.0.1 --ServerApp.port=$(LAB_PORT) --ServerApp.port_retries=0 \
+		--ServerApp.root_dir="$(CURDIR)" $$as_root $(LAB_ARGS)
 
 test: $(STAMP)
 	$(BIN)/python -m ruff check helpers tests benchmarks notebooks

@@ -109,7 +109,9 @@ class QLearningAgent:
                     f"{self.state_bins}; they must match."
                 )
         self.discretizer = discretizer
-        self.epsilon_schedule: Schedule = epsilon_schedule or SourceDecay(self.epsilon_decay, self.epsilon_min)
+        # None means the source's rule, read from epsilon_decay and epsilon_min at each call, so
+        # that setting agent.epsilon_min = ... works as it does in the source's code.
+        self.epsilon_schedule: Schedule | None = epsilon_schedule
         self.learning_rate_schedule: Schedule | None = learning_rate_schedule
         if tie_break not in ("random", "first"):
             raise ValueError(f"tie_break must be 'random' or 'first', got {tie_break!r}.")
@@ -138,14 +140,24 @@ class QLearningAgent:
             flat = 0
             for i, (idx, n, stride) in enumerate(zip(state, self.state_bins, self._strides, strict=True)):
                 if isinstance(idx, bool) or not isinstance(idx, numbers.Integral):
-                    raise TypeError(f"state[{i}] must be a whole-number bin index, got {idx!r}.")
+                    raise TypeError(
+                        f"state[{i}] must be a whole-number bin index, got {idx!r}. If this is a raw "
+                        "observation, turn it into a state first (agent.discretizer.indices(obs)), or use "
+                        "agent.greedy_action(obs)."
+                    )
                 if not 0 <= idx < n:
                     raise ValueError(f"state[{i}] = {idx} is outside its bins: expected 0 to {n - 1}.")
                 flat += int(idx) * stride
             return flat
+        hint = ""
+        if isinstance(state, np.ndarray | tuple | list) and any(isinstance(v, float | np.floating) for v in state):
+            hint = (
+                " It looks like a raw observation: turn it into a state first "
+                "(agent.discretizer.indices(obs)), or use agent.greedy_action(obs)."
+            )
         raise TypeError(
             f"a state must be a tuple of {len(self.state_bins)} bin indices (as discretize_state returns) "
-            f"or one flat index, got {state!r}."
+            f"or one flat index, got {state!r}.{hint}"
         )
 
     # ------------------------------------------------------------------ acting
@@ -207,6 +219,19 @@ class QLearningAgent:
             action = int(action)
         if not 0 <= action < self.action_size:
             raise ValueError(f"action {action} is outside 0 to {self.action_size - 1}.")
+        if type(reward) is not float:
+            if isinstance(reward, bool) or not isinstance(reward, numbers.Real):
+                raise TypeError(f"reward must be a number, got {reward!r} ({type(reward).__name__}).")
+            reward = float(reward)
+        if not math.isfinite(reward):
+            raise ValueError(f"reward must be a finite number, got {reward}; a NaN would spread through the Q-table.")
+        if type(terminated) is not bool:
+            if not isinstance(terminated, np.bool_):
+                raise TypeError(
+                    f"terminated must be True or False (the env's terminated flag), got {terminated!r} "
+                    f"({type(terminated).__name__})."
+                )
+            terminated = bool(terminated)
         q = self._q
         # What the transition says Q(s, a) should be: the reward now, plus the discounted value
         # of acting greedily from s', unless the episode really ended there.
@@ -220,7 +245,8 @@ class QLearningAgent:
 
     def decay_epsilon(self) -> None:
         """Apply the epsilon schedule once (the trainer calls it after every episode)."""
-        self.epsilon = float(self.epsilon_schedule(self.epsilon))
+        schedule = self.epsilon_schedule or SourceDecay(self.epsilon_decay, self.epsilon_min)
+        self.epsilon = float(schedule(self.epsilon))
 
     def decay_learning_rate(self) -> None:
         """Apply the learning-rate schedule once, if the agent has one."""

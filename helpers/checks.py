@@ -284,18 +284,19 @@ def check_choose_action(choose_action: Callable[..., Any]) -> None:
             f"with epsilon = 1 {name} never picked action 0: it never explores. With probability epsilon, "
             "return a random action, e.g. rng.integers(len(q_values))."
         )
-    if not 0.4 < share < 0.6 and not share > 0.97:
+    if not 0.45 < share < 0.55:
         raise ExerciseIncomplete(
-            f"with epsilon = 1 {name} picked action 0 in {share:.0%} of draws; a random action should be "
-            "50/50 between the two."
+            f"with epsilon = 1 {name} picked action 0 in {share:.0%} of draws; exploring means a uniformly "
+            "random action, 50/50 between the two (rng.integers(len(q_values)))."
         )
     mixed = draws(np.array([2.0, 0.5, -1.0]), 0.3, 2)
-    non_greedy = (mixed != 0).mean()
-    # Uniform over all 3 actions when exploring: 0.3 * 2/3 = 0.2 non-greedy; over the other two: 0.3.
-    if not (0.16 < non_greedy < 0.24 or 0.26 < non_greedy < 0.34):
+    shares = [(mixed == a).mean() for a in (1, 2)]
+    # Exploring picks each of the 3 actions with probability 1/3: each worse action 0.3 / 3 = 10%.
+    if not all(0.07 < s < 0.13 for s in shares):
         raise ExerciseIncomplete(
-            f"with epsilon = 0.3 and 3 actions, {name} chose a non-greedy action {non_greedy:.0%} of the time; "
-            "expected about 20% (explore with probability 0.3, then pick any of the 3 at random)."
+            f"with epsilon = 0.3 and 3 actions, {name} chose the two worse actions {shares[0]:.0%} and "
+            f"{shares[1]:.0%} of the time; expected about 10% each (explore with probability 0.3, then pick "
+            "any of the 3 actions uniformly at random)."
         )
     # The same seed must give the same choices: the function must use the rng it is given.
     if not np.array_equal(draws(q, 0.5, 3), draws(q, 0.5, 3)):

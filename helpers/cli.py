@@ -132,7 +132,11 @@ def _run(args: argparse.Namespace) -> int:
     if out.exists() and not out.is_dir():
         print(f"error: --out {out} exists and is not a folder.", file=sys.stderr)
         return 2
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        print(f"error: cannot create the folder --out {out}: {exc.strerror or exc}.", file=sys.stderr)
+        return 2
 
     print(f"Training preset {args.preset!r}, seed {args.seed}, {config.episodes} episodes ...", flush=True)
     result = run_experiment(config, args.seed, progress=args.progress)
@@ -172,9 +176,16 @@ def _evaluate(args: argparse.Namespace) -> int:
     except (FileNotFoundError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    env = make_env(args.env)
+    try:
+        env = make_env(args.env)
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     try:
         result = evaluate(env, agent, episodes=args.episodes, seed=args.seed)
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     finally:
         env.close()
     print(result)

@@ -119,6 +119,11 @@ class QLearningConfig:
         check_number("learning_rate", self.learning_rate, low=0.0, high=1.0, low_open=True)
         check_number("learning_rate_decay", self.learning_rate_decay, low=0.0, high=1.0, low_open=True)
         check_number("learning_rate_min", self.learning_rate_min, low=0.0, high=1.0, low_open=True)
+        if self.learning_rate_decay < 1.0 and self.learning_rate_min > self.learning_rate:
+            raise ValueError(
+                f"learning_rate_min ({self.learning_rate_min:g}) must not exceed learning_rate "
+                f"({self.learning_rate:g}) when the learning rate decays."
+            )
         check_number("gamma", self.gamma, low=0.0, high=1.0)
         check_number("epsilon", self.epsilon, low=0.0, high=1.0)
         if self.epsilon_schedule not in ("source", "exponential", "linear"):
@@ -156,7 +161,7 @@ class QLearningConfig:
         """None when alpha stays fixed, else an exponential decay with a floor."""
         if self.learning_rate_decay == 1.0:
             return None
-        return ExponentialDecay(self.learning_rate_decay, min(self.learning_rate_min, self.learning_rate))
+        return ExponentialDecay(self.learning_rate_decay, self.learning_rate_min)
 
     def make_agent(self, rng: np.random.Generator, action_size: int = 2) -> QLearningAgent:
         """A fresh agent with these settings and the given random generator."""

@@ -89,6 +89,9 @@ def discretize_state(state: ArrayLike, bins: Sequence[np.ndarray]) -> tuple[int,
     Raises:
         ValueError: if the state has the wrong length or holds NaN or infinity.
     """
+    if not isinstance(bins, Sequence) or isinstance(bins, str) or not all(np.ndim(b) == 1 for b in bins):
+        raise TypeError(f"bins must be a list of edge arrays, as create_bins() returns; got {bins!r:.60}.")
+    _refuse_reset_tuple(state)
     state = _check_observation(state, len(bins))
     discrete_state = []
     for i in range(len(state)):
@@ -167,8 +170,11 @@ class Discretizer:
             high: Upper end, one value per state variable; each must exceed ``low``.
             bins: Number of bins per state variable, each >= 1.
         """
-        low_a = np.asarray(low, dtype=np.float64).reshape(-1)
-        high_a = np.asarray(high, dtype=np.float64).reshape(-1)
+        try:
+            low_a = np.asarray(low, dtype=np.float64).reshape(-1)
+            high_a = np.asarray(high, dtype=np.float64).reshape(-1)
+        except (TypeError, ValueError):
+            raise TypeError(f"low and high must be sequences of numbers, got low={low!r} and high={high!r}.") from None
         bins_t = tuple(bins) if isinstance(bins, Sequence | np.ndarray) else (bins,)
         if not (len(low_a) == len(high_a) == len(bins_t)):
             raise ValueError(
@@ -201,6 +207,8 @@ class Discretizer:
             e = np.asarray(edges, dtype=np.float64).reshape(-1)
             if len(e) < 2:
                 raise ValueError(f"bins[{i}] needs at least 2 edges, got {len(e)}.")
+            if np.any(np.diff(e) <= 0):
+                raise ValueError(f"the edges in bins[{i}] must be strictly increasing, got {e}.")
             cuts.append(e[1:])
         return cls(cuts)
 
@@ -220,9 +228,11 @@ class Discretizer:
             A tuple of ``d`` ints for one observation (usable as ``q_table[indices]``), or an
             int64 array of shape ``(batch, d)`` for a batch.
         """
-        obs = np.asarray(observation)
-        if obs.ndim == 2:
-            return self._batch_indices(obs)
+        _refuse_reset_tuple(observation)
+        if isinstance(observation, np.ndarray) and observation.ndim == 2:
+            return self._batch_indices(observation)
+        if isinstance(observation, list) and observation and isinstance(observation[0], list | tuple | np.ndarray):
+            return self._batch_indices(np.asarray(observation, dtype=np.float64))
         values = self._values(observation)
         return tuple(bisect.bisect_right(c, x) for c, x in zip(self._cut_lists, values, strict=True))
 
@@ -236,6 +246,9 @@ class Discretizer:
             An int in ``[0, n_states)`` for one observation, an int64 array ``(batch,)`` for
             a batch.
         """
+        _refuse_reset_tuple(observation)
+        if isinstance(observation, list) and observation and isinstance(observation[0], list | tuple | np.ndarray):
+            observation = np.asarray(observation, dtype=np.float64)
         if isinstance(observation, np.ndarray) and observation.ndim == 2:
             return self._batch_indices(observation) @ np.asarray(self.strides, dtype=np.int64)
         values = self._values(observation)
@@ -291,6 +304,15 @@ class Discretizer:
 
     def __repr__(self) -> str:
         return f"Discretizer(shape={self.shape}, n_states={self.n_states})"
+
+
+def _refuse_reset_tuple(observation: object) -> None:
+    """The most common Gymnasium 1.x mistake: passing what env.reset() returns, (obs, info)."""
+    if isinstance(observation, tuple) and len(observation) == 2 and isinstance(observation[1], dict):
+        raise TypeError(
+            "this looks like the (obs, info) pair that env.reset() returns in Gymnasium 1.x; "
+            "unpack it first: obs, info = env.reset(seed=...)."
+        )
 
 
 def _check_observation(state: ArrayLike, n: int) -> np.ndarray:

@@ -40,10 +40,18 @@ FORMAT_VERSION = 1
 
 _SCHEDULES: dict[str, type] = {cls.__name__: cls for cls in (SourceDecay, ExponentialDecay, LinearDecay)}
 
+# The process's umask, read once (os.umask can only be read by setting it).
+_UMASK = os.umask(0o022)
+os.umask(_UMASK)
+
 
 def _paths(path: str | os.PathLike[str]) -> tuple[Path, Path]:
     """``run/agent``, ``run/agent.npz`` and ``run/agent.json`` all name the same pair."""
+    if not isinstance(path, str | os.PathLike):
+        raise TypeError(f"path must be a file name such as 'runs/tuned-0/agent', got {path!r}.")
     p = Path(path)
+    if p.is_dir():
+        raise ValueError(f"{p} is a folder; name the agent's file inside it, e.g. {p / 'agent'}.")
     if p.suffix in (".npz", ".json"):
         p = p.with_suffix("")
     return p.with_name(p.name + ".npz"), p.with_name(p.name + ".json")
@@ -57,8 +65,8 @@ def _atomic_write(target: Path, data: bytes) -> None:
             f.write(data)
             f.flush()
             os.fsync(f.fileno())
-        # mkstemp creates owner-only files; a saved agent should be as readable as any other file.
-        os.chmod(tmp, 0o644)
+        # mkstemp creates owner-only files; give the file the permissions any new file gets.
+        os.chmod(tmp, 0o666 & ~_UMASK)
         os.replace(tmp, target)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -68,6 +76,11 @@ def _atomic_write(target: Path, data: bytes) -> None:
 def _schedule_to_json(schedule: Schedule | None) -> dict[str, Any] | None:
     if schedule is None:
         return None
+    if type(schedule).__name__ not in _SCHEDULES:
+        raise TypeError(
+            f"only the helpers schedules (SourceDecay, ExponentialDecay, LinearDecay) can be saved, "
+            f"got {type(schedule).__name__}."
+        )
     return {"type": type(schedule).__name__, **vars(schedule)}
 
 
@@ -160,26 +173,12 @@ def load_agent(path: str | os.PathLike[str], *, rng: np.random.Generator | None 
         ValueError: if a file is not a saved agent, is of a newer format, is corrupt, or does
             not match its description (wrong shape, wrong checksum).
     """
+    rng = np.random.default_rng(0) if rng is None else check_rng(rng)
     npz_path, json_path = _paths(path)
-    for p in (json_path, npz_path):
-        if not p.is_file():
-            raise FileNotFoundError(
-                f"no saved agent at {p}: save_agent writes both {npz_path.name} and {json_path.name}."
-            )
-    try:
-        info = json.loads(json_path.read_text(encoding="utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise ValueError(f"{json_path} is not valid JSON, so it is not a saved agent ({exc}).") from None
-    if not isinstance(info, dict) or info.get("kind") != FORMAT_KIND:
-        kind = info.get("kind") if isinstance(info, dict) else type(info).__name__
-        raise ValueError(
-            f"{json_path} is not a saved Q-learning agent (its kind is {kind!r}, expected {FORMAT_KIND!r})."
-        )
-    version = info.get("format_version")
-    if version != FORMAT_VERSION:
-        raise ValueError(
-            f"{json_path} uses format version {version!r}; this course reads version {FORMAT_VERSION}. "
-            "Save the agent again with this version of helpers."
+    info = _read_description(json_path)
+    if not npz_path.is_file():
+        raise FileNotFoundError(
+            f"no saved agent at {npz_path}: save_agent writes both {npz_path.name} and {json_path.name}."
         )
 
     npz_bytes = npz_path.read_bytes()
@@ -230,7 +229,7 @@ def load_agent(path: str | os.PathLike[str], *, rng: np.random.Generator | None 
             epsilon=info["epsilon"],
             epsilon_decay=info["epsilon_decay"],
             epsilon_min=info["epsilon_min"],
-            rng=np.random.default_rng(0) if rng is None else check_rng(rng),
+            rng=rng,
             discretizer=discretizer,
             epsilon_schedule=_schedule_from_json(info.get("epsilon_schedule"), "epsilon schedule", json_path),
             learning_rate_schedule=_schedule_from_json(
@@ -247,9 +246,31 @@ def load_agent(path: str | os.PathLike[str], *, rng: np.random.Generator | None 
 
 
 def load_agent_info(path: str | os.PathLike[str]) -> dict[str, Any]:
-    """The ``.json`` description of a saved agent, as a dict (config, metadata, ...)."""
+    """The ``.json`` description of a saved agent, as a dict: config, metadata, ... (notebook 07).
+
+    Checked like :func:`load_agent` checks it (kind and format version), without the table.
+    """
     _, json_path = _paths(path)
-    info = json.loads(json_path.read_text(encoding="utf-8"))
+    return _read_description(json_path)
+
+
+def _read_description(json_path: Path) -> dict[str, Any]:
+    """Read and check the ``.json`` half of a saved agent."""
+    if not json_path.is_file():
+        raise FileNotFoundError(f"no saved agent at {json_path}: save_agent writes a .npz and a .json file.")
+    try:
+        info = json.loads(json_path.read_text(encoding="utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ValueError(f"{json_path} is not valid JSON, so it is not a saved agent ({exc}).") from None
     if not isinstance(info, dict) or info.get("kind") != FORMAT_KIND:
-        raise ValueError(f"{json_path} is not a saved Q-learning agent.")
+        kind = info.get("kind") if isinstance(info, dict) else type(info).__name__
+        raise ValueError(
+            f"{json_path} is not a saved Q-learning agent (its kind is {kind!r}, expected {FORMAT_KIND!r})."
+        )
+    version = info.get("format_version")
+    if version != FORMAT_VERSION:
+        raise ValueError(
+            f"{json_path} uses format version {version!r}; this course reads version {FORMAT_VERSION}. "
+            "Save the agent again with this version of helpers."
+        )
     return info

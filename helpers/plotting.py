@@ -9,12 +9,16 @@ colour blindness.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 from matplotlib.figure import Figure
 from numpy.typing import ArrayLike
 
 from helpers._validation import check_int
+
+if TYPE_CHECKING:
+    from helpers.training import TrainingResult
 
 __all__ = ["OKABE_ITO", "moving_average", "plot_learning_curve"]
 
@@ -32,7 +36,12 @@ def moving_average(values: ArrayLike, window: int) -> np.ndarray:
     Raises:
         ValueError: if ``window`` is below 1 or longer than the data.
     """
-    x = np.asarray(values, dtype=np.float64).reshape(-1)
+    x = np.asarray(values, dtype=np.float64)
+    if x.ndim != 1:
+        raise ValueError(
+            f"values must be one sequence of numbers, got an array of shape {x.shape}; for several seeds, "
+            "average each row separately."
+        )
     window = check_int("window", window, minimum=1)
     if window > len(x):
         raise ValueError(f"window ({window}) is longer than the data ({len(x)} values); pick a window <= {len(x)}.")
@@ -42,7 +51,7 @@ def moving_average(values: ArrayLike, window: int) -> np.ndarray:
 
 
 def plot_learning_curve(
-    returns: ArrayLike,
+    returns: ArrayLike | TrainingResult,
     *,
     window: int = 50,
     threshold: float | None = None,
@@ -51,11 +60,18 @@ def plot_learning_curve(
     """Return per episode and its moving average on one set of axes (notebook 06).
 
     Args:
-        returns: Total reward of each training episode.
+        returns: Total reward of each training episode, or the TrainingResult itself (its
+            threshold is then drawn unless ``threshold`` is given).
         window: Moving-average window in episodes (shortened if there are fewer episodes).
         threshold: Draw the solved threshold as a dashed line (CartPole-v1: 475).
         title: Axes title.
     """
+    from helpers.training import TrainingResult  # here, not at the top: training imports config, not plots
+
+    if isinstance(returns, TrainingResult):
+        if threshold is None:
+            threshold = returns.threshold
+        returns = returns.returns
     y = np.asarray(returns, dtype=np.float64).reshape(-1)
     if len(y) == 0:
         raise ValueError("returns is empty: train for at least one episode before plotting.")

@@ -84,7 +84,11 @@ class LinearDecay:
             raise ValueError(f"a decay must go down: end ({self.end:g}) is above start ({self.start:g}).")
 
     def __call__(self, value: float) -> float:
-        return max(self.end, value - (self.start - self.end) / self.steps)
+        step = (self.start - self.end) / self.steps
+        nxt = value - step
+        # Repeated subtraction leaves rounding dust (1e-16 instead of 0 after ``steps`` calls):
+        # snap to the end once within a millionth of a step of it.
+        return self.end if nxt <= self.end + 1e-6 * step else nxt
 
 
 Schedule = SourceDecay | ExponentialDecay | LinearDecay

@@ -55,15 +55,50 @@ def make_env(env_id: str = "CartPole-v1", render_mode: str | None = None) -> gym
         render_mode: None for training (fastest) or ``"rgb_array"`` for frames to show inline.
             ``"human"`` opens a window, which cannot work in a notebook on a server.
     """
+    if not isinstance(env_id, str):
+        raise TypeError(f"env_id must be a Gymnasium id such as 'CartPole-v1', got {env_id!r}.")
     if render_mode == "human":
         raise ValueError(
             'render_mode="human" opens a desktop window, which a notebook on a server or on Binder '
             'cannot show; use render_mode="rgb_array" and show the frames inline.'
         )
+    if render_mode not in (None, "rgb_array"):
+        raise ValueError(f'render_mode must be None or "rgb_array", got {render_mode!r}.')
     try:
         return gym.make(env_id, render_mode=render_mode)
     except gym.error.Error as exc:
         raise ValueError(f"cannot create the environment {env_id!r}: {exc}") from None
+
+
+def _check_env(env: object, agent: QLearningAgent | None = None) -> None:
+    """A plain message when ``env`` is not a single Gymnasium environment that fits ``agent``."""
+    if not (hasattr(env, "reset") and hasattr(env, "step")):
+        raise TypeError(
+            f"env must be a Gymnasium environment, e.g. make_env('CartPole-v1'), got {env!r:.60} "
+            f"({type(env).__name__})."
+        )
+    if isinstance(env, gym.vector.VectorEnv):
+        raise TypeError("env is a vector environment; train and evaluate play one environment at a time.")
+    if agent is None:
+        return
+    n_actions = getattr(env.action_space, "n", None)
+    if n_actions is not None and int(n_actions) != agent.action_size:
+        raise ValueError(
+            f"the environment has {int(n_actions)} actions but the agent's table has {agent.action_size}; "
+            "create the agent for this environment."
+        )
+    shape = getattr(env.observation_space, "shape", None)
+    if agent.discretizer is not None and shape is not None and shape != (agent.discretizer.n_variables,):
+        raise ValueError(
+            f"the environment's observations have shape {shape} but the agent's discretizer expects "
+            f"({agent.discretizer.n_variables},); create the agent for this environment."
+        )
+
+
+def _check_flag(name: str, value: object) -> bool:
+    if not isinstance(value, bool | np.bool_):
+        raise TypeError(f"{name} must be True or False, got {value!r}.")
+    return bool(value)
 
 
 def _threshold(env: gym.Env) -> float:
@@ -129,7 +164,7 @@ class TrainingResult:
         return (
             f"trained {self.episodes} episodes ({self.total_steps:,} steps, {self.wall_time_s:.1f} s, "
             f"{self.steps_per_second:,.0f} steps/s); mean return of the last {len(last)}: "
-            f"{last.mean():.1f}; final epsilon {self.epsilons[-1]:.4f}"
+            f"{last.mean():.1f}; epsilon in the last episode {self.epsilons[-1]:.4f}"
         )
 
 
@@ -214,8 +249,10 @@ def train(
     episodes = check_int("episodes", episodes, minimum=1)
     seed = check_seed("seed", seed)
     cap = math.inf if max_steps is None else check_int("max_steps", max_steps, minimum=1)
+    progress = _check_flag("progress", progress)
     if not isinstance(agent, QLearningAgent):
         raise TypeError(f"agent must be a QLearningAgent, got {type(agent).__name__}.")
+    _check_env(env, agent)
     if agent.discretizer is None:
         raise ValueError(
             "the agent needs a discretizer to train: create it with discretizer=... or with config.make_agent(rng)."
@@ -306,6 +343,8 @@ def evaluate(
     episodes = check_int("episodes", episodes, minimum=1)
     seed = check_seed("seed", seed)
     cap = math.inf if max_steps is None else check_int("max_steps", max_steps, minimum=1)
+    progress = _check_flag("progress", progress)
+    _check_env(env, policy if isinstance(policy, QLearningAgent) else None)
     act = _as_policy(policy, env)
     returns = np.zeros(episodes)
     lengths = np.zeros(episodes, dtype=np.int64)

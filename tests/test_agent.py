@@ -163,3 +163,35 @@ def test_bad_actions_get_clear_errors():
     with pytest.raises(TypeError, match="action must be a whole number"):
         agent.update_q_value(0, 0.5, 1.0, 1, False)
     agent.update_q_value(0, np.int64(1), 1.0, 1, False)  # NumPy integers are fine
+
+
+def test_source_attributes_still_steer_the_decay():
+    agent = make_agent(epsilon=1.0)
+    agent.epsilon_decay, agent.epsilon_min = 0.5, 0.3  # as the source's code would set them
+    for expected in (0.5, 0.25, 0.25):
+        agent.decay_epsilon()
+        assert agent.epsilon == pytest.approx(expected)
+
+
+@pytest.mark.parametrize(
+    ("reward", "terminated", "error", "words"),
+    [
+        (float("nan"), False, ValueError, "reward must be a finite number, got nan"),
+        ("1", False, TypeError, "reward must be a number, got '1'"),
+        (1.0, "False", TypeError, "terminated must be True or False"),
+        (1.0, 0, TypeError, "terminated must be True or False"),
+    ],
+)
+def test_bad_rewards_and_flags(reward, terminated, error, words):
+    agent = make_agent()
+    with pytest.raises(error) as info:
+        agent.update_q_value(0, 0, reward, 1, terminated)
+    assert words in str(info.value)
+    assert not agent.q_table.any()
+    agent.update_q_value(0, 0, np.float32(1.0), 1, np.bool_(True))  # NumPy scalars are fine
+
+
+def test_a_raw_observation_as_state_gets_a_hint():
+    agent = make_agent(state_bins=(10, 10, 10, 10))
+    with pytest.raises(TypeError, match="raw observation"):
+        agent.choose_action(np.array([0.01, 0.02, 0.03, 0.04], dtype=np.float32))

@@ -125,6 +125,18 @@ def test_choose_action_accepts_any_valid_tie_break(capsys):
 
 def test_choose_action_mistakes():
     fails(checks.check_choose_action, lambda q, e, rng: int(np.argmax(q)), "never explores")
+    # "Exploring" by always taking the worst action is not random exploration.
+    fails(
+        checks.check_choose_action,
+        lambda q, e, rng: int(np.argmin(q)) if rng.random() < e else int(np.argmax(q)),
+        "uniformly",
+    )
+    # Over 3 actions, exploring only among the worse two is not uniform either.
+    fails(
+        checks.check_choose_action,
+        lambda q, e, rng: int(rng.choice(np.flatnonzero(q != q.max()))) if rng.random() < e else int(np.argmax(q)),
+        "50/50",
+    )
     fails(checks.check_choose_action, lambda q, e, rng: int(rng.integers(len(q))), "never", "exploits")
     fails(checks.check_choose_action, lambda q, e, rng: np.argmax(q) if rng.random() > e else 0.0, "as an int")
     fails(

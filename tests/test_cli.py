@@ -4,7 +4,6 @@ import json
 import subprocess
 import sys
 
-import numpy as np
 import pytest
 
 from helpers import evaluate, load_agent, make_env
@@ -43,7 +42,8 @@ def test_source_run_reproduces_the_source_result(tmp_path):
     assert summary["solved"] is False
     agent = load_agent(out / "agent")
     assert agent.q_table.shape == (10, 10, 10, 10, 2)
-    assert np.isclose(agent.epsilon, summary and agent.epsilon) and agent.epsilon < 0.01
+    # The source's decay stops at the first value at or below its 0.01 minimum: 0.995**919.
+    assert agent.epsilon == pytest.approx(0.995**919) and agent.epsilon < 0.01
 
 
 def test_short_run_and_evaluate_command(tmp_path):
@@ -86,6 +86,20 @@ def test_evaluate_a_missing_agent_exits_with_status_2(tmp_path):
     proc = helpers_cli("evaluate", str(tmp_path / "nothing"))
     assert proc.returncode == 2
     assert "no saved agent at" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_evaluate_refuses_an_environment_that_does_not_fit(tmp_path):
+    out = tmp_path / "short"
+    assert helpers_cli("run", "--episodes", "1", "--eval-episodes", "1", "--out", str(out)).returncode == 0
+    for env_id, words in (("CartPole-v9", "cannot create the environment"), ("MountainCar-v0", "actions but")):
+        proc = helpers_cli("evaluate", str(out / "agent"), "--env", env_id, "--episodes", "1")
+        assert proc.returncode == 2 and words in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_out_that_cannot_be_created(tmp_path):
+    (tmp_path / "file").write_text("x")
+    proc = helpers_cli("run", "--episodes", "1", "--out", str(tmp_path / "file" / "inside"))
+    assert proc.returncode == 2 and "cannot create the folder" in proc.stderr and "Traceback" not in proc.stderr
 
 
 def test_out_must_be_a_folder(tmp_path):

@@ -93,3 +93,8 @@ def test_make_agent_builds_what_the_config_says():
     assert agent.alpha == c.learning_rate and agent.gamma == c.gamma
     with pytest.raises(TypeError, match="default_rng"):
         c.make_agent(0)
+
+
+def test_learning_rate_floor_above_the_start_is_refused():
+    with pytest.raises(ValueError, match=r"learning_rate_min \(0.5\) must not exceed learning_rate \(0.1\)"):
+        get_preset("source").replace(learning_rate_decay=0.9, learning_rate_min=0.5)

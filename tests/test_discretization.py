@@ -156,3 +156,35 @@ def test_cuts_must_increase():
         Discretizer([[0.0, 0.0]])
     with pytest.raises(TypeError, match="one sequence of cut points"):
         Discretizer(np.zeros(3))
+
+
+def test_the_reset_pair_gets_a_hint():
+    d = Discretizer.from_source_bins(create_bins())
+    pair = (np.zeros(4, np.float32), {})
+    for call in (d.indices, d.flat_index, lambda o: discretize_state(o, create_bins())):
+        with pytest.raises(TypeError, match=r"obs, info = env.reset"):
+            call(pair)
+
+
+def test_the_float32_fast_path_matches_the_source(rng):
+    bins = create_bins(10)
+    d = Discretizer.from_source_bins(bins)
+    probes = np.concatenate([_edge_probes(bins), rng.uniform(-6, 6, size=(500, 4))]).astype(np.float32)
+    for obs in probes:
+        assert d.flat_index(obs) == np.ravel_multi_index(discretize_state(obs, bins), d.shape)
+
+
+def test_a_list_of_observations_is_a_batch():
+    d = Discretizer.uniform(low=[-1, -1], high=[1, 1], bins=[2, 3])
+    batch = [[0.5, 0.9], [-0.5, -0.9]]
+    np.testing.assert_array_equal(d.flat_index(batch), [5, 0])
+    np.testing.assert_array_equal(d.indices(batch), [[1, 2], [0, 0]])
+
+
+def test_bad_source_bins():
+    with pytest.raises(ValueError, match="strictly increasing"):
+        Discretizer.from_source_bins([[1.0, 0.0, 2.0]])
+    with pytest.raises(TypeError, match="list of edge arrays"):
+        discretize_state([0.0] * 4, 5)
+    with pytest.raises(TypeError, match="sequences of numbers"):
+        Discretizer.uniform(low=["a"], high=[1], bins=[2])

@@ -80,7 +80,8 @@ def test_lab_command_never_disables_authentication():
     makefile = (ROOT / "Makefile").read_text()
     assert "--ServerApp.ip=127.0.0.1" in makefile
     assert "0.0.0.0" not in makefile and "token=''" not in makefile and 'token=""' not in makefile
-    assert "--IdentityProvider.token=" in makefile
+    assert 'JUPYTER_TOKEN=$$($(BIN)/python -c "import secrets' in makefile  # a fresh random token
+    assert "--ServerApp.port_retries=0" in makefile  # never silently serve on another port
 
 
 def _free_port() -> int:
@@ -138,6 +139,7 @@ def test_make_lab_serves_on_loopback_with_a_token(tmp_path):
         with pytest.raises(urllib.error.HTTPError) as denied:
             urllib.request.urlopen(f"http://127.0.0.1:{port}/api/contents", timeout=5)
         assert denied.value.code == 403  # no token, no access
+        denied.value.close()
         # Listening on loopback only: 127.0.0.1 is 0100007F in /proc/net/tcp.
         assert _listening_addresses(port) == {"0100007F"}
     finally:

@@ -2,6 +2,7 @@
 
 import hashlib
 import json
+import os
 import re
 
 import numpy as np
@@ -147,3 +148,35 @@ def test_save_needs_an_existing_folder_and_a_real_agent(tmp_path):
         save_agent("agent", tmp_path / "agent")
     with pytest.raises(ValueError, match="plain JSON values"):
         save_agent(agent, tmp_path / "agent", metadata={"x": object()})
+
+
+def test_errors_about_the_call_are_not_blamed_on_the_file(trained, tmp_path):
+    _, path = trained
+    with pytest.raises(TypeError, match="rng must be a NumPy random Generator"):
+        load_agent(path, rng=0)
+    with pytest.raises(ValueError, match=r"is a folder; name the agent's file inside it"):
+        save_agent(get_preset("tuned").make_agent(np.random.default_rng(0)), tmp_path)
+
+
+def test_only_known_schedules_are_saved(tmp_path):
+    agent = get_preset("tuned").make_agent(np.random.default_rng(0))
+    agent.epsilon_schedule = lambda eps: eps * 0.9
+    with pytest.raises(TypeError, match="only the helpers schedules"):
+        save_agent(agent, tmp_path / "agent")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_load_agent_info_checks_the_version(trained):
+    _, path = trained
+    info = json.loads(path.with_suffix(".json").read_text())
+    info["format_version"] = 2
+    path.with_suffix(".json").write_text(json.dumps(info))
+    with pytest.raises(ValueError, match="format version 2"):
+        load_agent_info(path)
+
+
+def test_saved_files_get_ordinary_permissions(trained):
+    _, path = trained
+    umask = os.umask(0)
+    os.umask(umask)
+    assert path.with_suffix(".npz").stat().st_mode & 0o777 == 0o666 & ~umask

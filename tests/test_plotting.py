@@ -44,3 +44,17 @@ def test_learning_curve_content():
 def test_learning_curve_needs_data():
     with pytest.raises(ValueError, match="returns is empty"):
         plot_learning_curve([])
+
+
+def test_moving_average_refuses_a_2d_array():
+    with pytest.raises(ValueError, match=r"shape \(3, 4\)"):
+        moving_average(np.zeros((3, 4)), 2)
+
+
+def test_learning_curve_takes_a_training_result():
+    from helpers import TrainingResult
+
+    z = np.zeros(60)
+    result = TrainingResult(np.arange(60.0), z, z.astype(bool), z, z, 0, 1.0, 475.0)
+    (ax,) = plot_learning_curve(result, window=10).axes
+    assert len(ax.get_lines()) == 3  # the threshold comes from the result

@@ -47,3 +47,9 @@ def test_bad_schedule_settings(make, words):
     with pytest.raises(ValueError) as info:
         make()
     assert words in str(info.value)
+
+
+@pytest.mark.parametrize(("start", "end", "steps"), [(1.0, 0.0, 10), (0.9, 0.1, 8), (1.0, 0.01, 1000)])
+def test_linear_decay_lands_exactly_on_its_end(start, end, steps):
+    values = schedule_values(LinearDecay(start, end, steps), start, steps + 2)
+    assert values[steps] == end and values[steps - 1] > end

@@ -193,3 +193,35 @@ def test_source_preset_stays_far_below_the_threshold():
     assert result.training.lengths.max() <= 200  # the source caps its episodes at 200 steps
     assert result.evaluation.mean_return < 0.5 * 475, str(result.evaluation)
     assert not result.evaluation.solved
+
+
+def test_evaluation_episodes_replay_exactly_with_varied_lengths():
+    env = make_env()
+    policy = lambda obs: int(obs[2] > 0)  # noqa: E731 - push towards the lean: episodes of varied length
+    result = evaluate(env, policy, episodes=6, seed=500)
+    assert len(set(result.lengths.tolist())) > 1  # lengths vary, so a replay mismatch would show
+    for i in range(6):
+        assert evaluate(env, policy, episodes=1, seed=500 + i).lengths[0] == result.lengths[i]
+
+
+def test_the_environment_must_fit_the_agent():
+    agent = get_preset("tuned").make_agent(np.random.default_rng(0))
+    with pytest.raises(TypeError, match="env must be a Gymnasium environment"):
+        train("CartPole-v1", agent, episodes=1, seed=0)
+    with pytest.raises(ValueError, match="3 actions but the agent's table has 2"):
+        train(make_env("MountainCar-v0"), agent, episodes=1, seed=0)
+    with pytest.raises(TypeError, match="progress must be True or False"):
+        train(make_env(), agent, episodes=1, seed=0, progress="no")
+    with pytest.raises(ValueError, match="actions but the agent"):
+        evaluate(make_env("Acrobot-v1"), agent, episodes=1, seed=0)
+
+
+def test_make_env_render_modes():
+    with pytest.raises(ValueError, match='render_mode must be None or "rgb_array"'):
+        make_env(render_mode="rgb")
+    with pytest.raises(TypeError, match="env_id must be a Gymnasium id"):
+        make_env(5)
+    env = make_env(render_mode="rgb_array")
+    env.reset(seed=0)
+    assert env.render().shape == (400, 600, 3)
+    env.close()
