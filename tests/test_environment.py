@@ -149,3 +149,9 @@ def test_make_lab_serves_on_loopback_with_a_token(tmp_path):
         except subprocess.TimeoutExpired:
             os.killpg(proc.pid, signal.SIGKILL)
         proc.stdout.close()
+
+
+def test_readme_has_no_unfilled_placeholders():
+    readme = (ROOT / "README.md").read_text()
+    assert not re.findall(r"\b[A-Z]+_TABLE\b", readme)
+    assert "TODO" not in readme and "TBD" not in readme
