@@ -69,7 +69,7 @@ def test_solutions_put_back_give_the_solution_notebook(path):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("path", WITH_EXERCISES[:3], ids=lambda p: p.name)
+@pytest.mark.parametrize("path", WITH_EXERCISES, ids=lambda p: p.name)
 def test_running_a_student_copy_stops_at_the_first_exercise_with_a_plain_message(path):
     student = student_notebook(nbformat.read(path, as_version=4))
     client = NotebookClient(
