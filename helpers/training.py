@@ -111,6 +111,8 @@ def _threshold(env: gym.Env) -> float:
 class TrainingResult:
     """What happened during training, one entry per episode (notebook 04).
 
+    Array element ``i`` belongs to episode number ``i + 1``: the course counts episodes from 1.
+
     Attributes:
         returns: Total reward of each episode (CartPole: +1 per step the pole stays up).
         lengths: Steps in each episode.
@@ -144,20 +146,24 @@ class TrainingResult:
         return self.total_steps / self.wall_time_s if self.wall_time_s > 0 else math.inf
 
     @property
-    def solved_at_episode(self) -> int | None:
-        """First episode at which the mean of the last 100 training returns reached the
-        threshold, or None. Training returns include exploration, so this is a harder bar than
-        a greedy evaluation."""
+    def episodes_to_solve(self) -> int | None:
+        """Training episodes until the mean of the last 100 first reached the threshold, or None.
+
+        Episodes are counted from 1, as on every plot of the course: a value of 183 means the
+        window of episodes 84 to 183 was the first to average at least the threshold. Training
+        returns include exploration, so this is a harder bar than a greedy evaluation.
+        """
         if len(self.returns) < SOLVED_WINDOW or math.isnan(self.threshold):
             return None
         window = np.convolve(self.returns, np.ones(SOLVED_WINDOW) / SOLVED_WINDOW, mode="valid")
         hits = np.flatnonzero(window >= self.threshold)
-        return int(hits[0]) + SOLVED_WINDOW - 1 if len(hits) else None
+        # window[i] averages episodes i+1 .. i+100 (counting from 1).
+        return int(hits[0]) + SOLVED_WINDOW if len(hits) else None
 
     @property
     def solved(self) -> bool:
         """True if some 100 consecutive training episodes averaged at least the threshold."""
-        return self.solved_at_episode is not None
+        return self.episodes_to_solve is not None
 
     def __str__(self) -> str:
         last = self.returns[-SOLVED_WINDOW:]

@@ -103,7 +103,7 @@ def test_training_result_records_each_episode():
     assert result.terminated.dtype == bool and result.terminated.all()  # a fresh agent always drops the pole
     assert result.threshold == 475.0
     assert result.wall_time_s > 0 and result.steps_per_second > 0
-    assert not result.solved and result.solved_at_episode is None
+    assert not result.solved and result.episodes_to_solve is None
     assert "trained 30 episodes" in str(result)
 
 
@@ -121,11 +121,12 @@ def test_solved_needs_a_100_episode_window():
         z = np.zeros(n)
         return TrainingResult(np.asarray(returns, float), z, z.astype(bool), z, z, 0, 1.0, 475.0)
 
-    assert result([500.0] * 99).solved_at_episode is None
-    assert result([0.0] * 50 + [500.0] * 94).solved_at_episode is None  # best window: 94 * 500 / 100 = 470
-    # Episodes 45..144 hold 5 zeros and 95 returns of 500: a mean of exactly 475, first reached at 144.
-    assert result([0.0] * 50 + [500.0] * 100).solved_at_episode == 144
-    assert result([0.0] * 5 + [500.0] * 100).solved_at_episode == 99
+    assert result([500.0] * 99).episodes_to_solve is None
+    assert result([0.0] * 50 + [500.0] * 94).episodes_to_solve is None  # best window: 94 * 500 / 100 = 470
+    # Episodes 46..145 (from 1) hold 5 zeros and 95 returns of 500: a mean of exactly 475.
+    assert result([0.0] * 50 + [500.0] * 100).episodes_to_solve == 145
+    assert result([0.0] * 5 + [500.0] * 100).episodes_to_solve == 100  # episodes 1..100 average 475
+    assert result([500.0] * 100).episodes_to_solve == 100
     assert result([500.0] * 100).solved
 
 
