@@ -31,7 +31,7 @@ def moving_average(values: ArrayLike, window: int) -> np.ndarray:
 
     The source's ``np.convolve(x, np.ones(w) / w, mode="valid")``: element ``i`` is the mean of
     ``values[i : i + window]``, so the result has ``len(values) - window + 1`` entries and
-    belongs at episodes ``window - 1, ..., len(values) - 1``.
+    belongs at episode numbers ``window, ..., len(values)`` (counting episodes from 1).
 
     Raises:
         ValueError: if ``window`` is below 1 or longer than the data.

@@ -37,7 +37,8 @@ __all__ = [
     "train",
 ]
 
-#: The solved criterion averages the return over this many consecutive episodes.
+#: The solved criterion averages the return over this many consecutive episodes (the original
+#: Gym leaderboard's convention; Gymnasium itself stores only the threshold).
 SOLVED_WINDOW = 100
 
 #: Evaluation episodes use seeds from ``training seed + EVALUATION_SEED_OFFSET`` on, so they
@@ -211,7 +212,11 @@ class EvaluationResult:
 
     @property
     def solved(self) -> bool:
-        """The Gymnasium criterion: mean return >= threshold over at least 100 episodes."""
+        """Mean return >= the env's ``reward_threshold`` over at least 100 episodes.
+
+        Gymnasium stores the threshold (CartPole-v1: 475); averaging over 100 consecutive
+        episodes is the convention of the original Gym leaderboard (``SOLVED_WINDOW``).
+        """
         return self.episodes >= SOLVED_WINDOW and self.mean_return >= self.threshold
 
     def __str__(self) -> str:
