@@ -304,8 +304,12 @@ def train(
         if bar is not None:
             bar.update(1)
             if episode % 10 == 9 or episode == episodes - 1:
+                # refresh=False: tqdm redraws on its own schedule; forcing a redraw here costs more
+                # than the episode itself in a notebook.
                 bar.set_postfix(
-                    ret=f"{returns[max(0, episode - 99) : episode + 1].mean():.0f}", eps=f"{agent.epsilon:.3f}"
+                    ret=f"{returns[max(0, episode - 99) : episode + 1].mean():.0f}",
+                    eps=f"{agent.epsilon:.3f}",
+                    refresh=False,
                 )
         if on_episode_end is not None and on_episode_end(episode, total):
             stopped = episode < episodes - 1
