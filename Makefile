@@ -55,6 +55,8 @@ student: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python benchmarks/training_speed.py
 	$(BIN)/python benchmarks/memory.py
+	$(BIN)/python benchmarks/rendering.py
+	$(BIN)/python benchmarks/notebooks.py
 
 clean:
 	rm -rf $(VENV) runs student .pytest_cache

@@ -33,6 +33,7 @@ from helpers.config import PRESETS, QLearningConfig, get_preset
 from helpers.discretization import SOURCE_HIGH, SOURCE_LOW, Discretizer, create_bins, discretize_state
 from helpers.persistence import load_agent, load_agent_info, save_agent
 from helpers.plotting import OKABE_ITO, moving_average, plot_learning_curve
+from helpers.rendering import Episode, animate_episode, episode_gif, record_episode
 from helpers.schedules import ExponentialDecay, LinearDecay, SourceDecay, schedule_values
 from helpers.training import (
     EVALUATION_SEED_OFFSET,
@@ -56,6 +57,7 @@ __all__ = [
     "SOURCE_HIGH",
     "SOURCE_LOW",
     "Discretizer",
+    "Episode",
     "EvaluationResult",
     "ExerciseIncomplete",
     "ExponentialDecay",
@@ -65,6 +67,7 @@ __all__ = [
     "RunResult",
     "SourceDecay",
     "TrainingResult",
+    "animate_episode",
     "check_choose_action",
     "check_decay_epsilon",
     "check_discretize_state",
@@ -76,6 +79,7 @@ __all__ = [
     "check_update_q_value",
     "create_bins",
     "discretize_state",
+    "episode_gif",
     "evaluate",
     "get_preset",
     "load_agent",
@@ -83,6 +87,7 @@ __all__ = [
     "make_env",
     "moving_average",
     "plot_learning_curve",
+    "record_episode",
     "run_experiment",
     "save_agent",
     "schedule_values",
