@@ -32,7 +32,17 @@ from helpers.checks import (
 from helpers.config import PRESETS, QLearningConfig, get_preset
 from helpers.discretization import SOURCE_HIGH, SOURCE_LOW, Discretizer, create_bins, discretize_state
 from helpers.persistence import load_agent, load_agent_info, save_agent
-from helpers.plotting import OKABE_ITO, moving_average, plot_learning_curve
+from helpers.plotting import (
+    OKABE_ITO,
+    STATE_LABELS,
+    moving_average,
+    plot_epsilon,
+    plot_learning_curve,
+    plot_learning_curves,
+    plot_policy_value,
+    plot_state_occupancy,
+    seed_band,
+)
 from helpers.rendering import Episode, animate_episode, episode_gif, record_episode
 from helpers.schedules import ExponentialDecay, LinearDecay, SourceDecay, schedule_values
 from helpers.training import (
@@ -56,6 +66,7 @@ __all__ = [
     "SOLVED_WINDOW",
     "SOURCE_HIGH",
     "SOURCE_LOW",
+    "STATE_LABELS",
     "Discretizer",
     "Episode",
     "EvaluationResult",
@@ -86,10 +97,15 @@ __all__ = [
     "load_agent_info",
     "make_env",
     "moving_average",
+    "plot_epsilon",
     "plot_learning_curve",
+    "plot_learning_curves",
+    "plot_policy_value",
+    "plot_state_occupancy",
     "record_episode",
     "run_experiment",
     "save_agent",
     "schedule_values",
+    "seed_band",
     "train",
 ]

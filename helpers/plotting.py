@@ -1,4 +1,4 @@
-"""Learning curves and moving averages (notebook 06, source section 6).
+"""Learning curves, moving averages and diagnostic plots (notebooks 02, 04, 06; source section 6).
 
 Functions return the matplotlib ``Figure`` instead of calling ``plt.show()``, so that a test can
 inspect the lines and labels, a script can save it, and a notebook shows it by ending a cell
@@ -8,11 +8,14 @@ colour blindness.
 
 from __future__ import annotations
 
+import itertools
 import math
 from typing import TYPE_CHECKING
 
 import numpy as np
+from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
+from matplotlib.patches import Rectangle
 from numpy.typing import ArrayLike
 
 from helpers._validation import check_int
@@ -20,7 +23,17 @@ from helpers._validation import check_int
 if TYPE_CHECKING:
     from helpers.training import TrainingResult
 
-__all__ = ["OKABE_ITO", "moving_average", "plot_learning_curve"]
+__all__ = [
+    "OKABE_ITO",
+    "STATE_LABELS",
+    "moving_average",
+    "plot_epsilon",
+    "plot_learning_curve",
+    "plot_learning_curves",
+    "plot_policy_value",
+    "plot_state_occupancy",
+    "seed_band",
+]
 
 #: Okabe-Ito colour-blind-safe palette (black first).
 OKABE_ITO = ("#000000", "#E69F00", "#56B4E9", "#009E73", "#F0E442", "#0072B2", "#D55E00", "#CC79A7")
@@ -92,4 +105,221 @@ def plot_learning_curve(
     ax.set_title(title)
     ax.grid(True, alpha=0.3)
     ax.legend(loc="lower right")
+    return fig
+
+
+#: Names and units of CartPole's state variables, for axis labels.
+STATE_LABELS = (
+    "cart position x (m)",
+    "cart velocity (m/s)",
+    "pole angle theta (rad)",
+    "pole angular velocity (rad/s)",
+)
+
+
+def _returns_of(run: ArrayLike | TrainingResult) -> np.ndarray:
+    from helpers.training import TrainingResult
+
+    values = run.returns if isinstance(run, TrainingResult) else run
+    arr = np.asarray(values, dtype=np.float64)
+    if arr.ndim != 1 or len(arr) == 0:
+        raise ValueError(f"each run must be a non-empty sequence of returns, got shape {arr.shape}.")
+    return arr
+
+
+def seed_band(
+    runs: list[ArrayLike | TrainingResult], *, window: int = 50, seed: int = 0, resamples: int = 1000
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Moving-average learning curves of several seeds, their mean and a 95% band (notebook 06).
+
+    The band is a bootstrap interval of the mean over seeds: draw the seeds with replacement
+    ``resamples`` times, average each draw, and keep the 2.5th and 97.5th percentiles. Runs of
+    different lengths are cut to the shortest.
+
+    Returns:
+        ``(episodes, curves, mean, (low, high))``: episode numbers (from 1) of the smoothed
+        values, one smoothed curve per seed (rows), their mean, and the band's two edges.
+    """
+    if len(runs) < 2:
+        raise ValueError(f"a band needs at least 2 runs (seeds), got {len(runs)}.")
+    arrays = [_returns_of(r) for r in runs]
+    n = min(len(a) for a in arrays)
+    window = check_int("window", window, minimum=1)
+    w = min(window, n)
+    curves = np.stack([moving_average(a[:n], w) for a in arrays])
+    rng = np.random.default_rng(seed)
+    picks = rng.integers(len(curves), size=(check_int("resamples", resamples, minimum=10), len(curves)))
+    means = curves[picks].mean(axis=1)
+    low, high = np.percentile(means, [2.5, 97.5], axis=0)
+    return np.arange(w, n + 1), curves, curves.mean(axis=0), (low, high)
+
+
+def plot_learning_curves(
+    settings: dict[str, list[ArrayLike | TrainingResult]],
+    *,
+    window: int = 50,
+    threshold: float | None = None,
+    title: str = "Learning curves over seeds",
+) -> Figure:
+    """One mean curve and 95% bootstrap band per setting, over several seeds (notebooks 06, 07).
+
+    Args:
+        settings: A name per setting, each with the runs of several seeds (returns per episode,
+            or TrainingResults), e.g. ``{"source": source_runs, "tuned": tuned_runs}``.
+        window: Moving-average window in episodes.
+        threshold: Draw the solved threshold as a dashed line.
+        title: Axes title.
+    """
+    if not isinstance(settings, dict) or not settings:
+        raise TypeError("settings must be a dict such as {'tuned': [run, run, ...]}, with at least one entry.")
+    fig = Figure(figsize=(9, 4.5), layout="constrained")
+    ax = fig.add_subplot()
+    for i, (name, runs) in enumerate(settings.items()):
+        colour = OKABE_ITO[(5, 6, 3, 1, 7, 2, 0)[i % 7]]
+        episodes, curves, mean, (low, high) = seed_band(list(runs), window=window)
+        ax.fill_between(episodes, low, high, color=colour, alpha=0.25, linewidth=0)
+        ax.plot(episodes, mean, color=colour, linewidth=2, label=f"{name}: mean of {len(curves)} seeds, 95% band")
+    if threshold is not None and not math.isnan(threshold):
+        ax.axhline(
+            threshold, color=OKABE_ITO[0], linestyle="--", linewidth=1, label=f"solved threshold ({threshold:g})"
+        )
+    ax.set_xlabel("episode")
+    ax.set_ylabel(f"return, {window}-episode moving average")
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="lower right")
+    return fig
+
+
+def plot_epsilon(epsilons: ArrayLike | TrainingResult, *, title: str = "Exploration rate") -> Figure:
+    """Epsilon in force during each episode (notebook 04)."""
+    from helpers.training import TrainingResult
+
+    values = epsilons.epsilons if isinstance(epsilons, TrainingResult) else epsilons
+    y = np.asarray(values, dtype=np.float64).reshape(-1)
+    if len(y) == 0:
+        raise ValueError("epsilons is empty: train for at least one episode first.")
+    fig = Figure(figsize=(8, 3.5), layout="constrained")
+    ax = fig.add_subplot()
+    ax.plot(np.arange(1, len(y) + 1), y, color=OKABE_ITO[5], linewidth=2)
+    ax.set_xlabel("episode")
+    ax.set_ylabel("epsilon (probability of a random action)")
+    ax.set_ylim(0, max(1.0, float(y.max())) * 1.02)
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    return fig
+
+
+def plot_state_occupancy(
+    observations: ArrayLike,
+    cuts: list[ArrayLike],
+    *,
+    limits: dict[int, float] | None = None,
+    title: str = "Where visited states fall against the bins",
+) -> Figure:
+    """A histogram per state variable, with the bin cut points and termination limits (notebook 02).
+
+    Args:
+        observations: Visited observations, shape ``(n, d)``.
+        cuts: The discretizer's cut points per variable (``discretizer.cuts``).
+        limits: Termination limits by variable index, drawn at +-limit, e.g.
+            ``{0: 2.4, 2: 0.2095}`` for CartPole.
+        title: Figure title.
+    """
+    obs = np.asarray(observations, dtype=np.float64)
+    if obs.ndim != 2 or obs.shape[1] != len(cuts) or len(obs) == 0:
+        raise ValueError(f"observations must have shape (n, {len(cuts)}), got {obs.shape}.")
+    fig = Figure(figsize=(12, 3.2 * math.ceil(len(cuts) / 2)), layout="constrained")
+    axes = fig.subplots(math.ceil(len(cuts) / 2), 2, squeeze=False).ravel()
+    for i, ax in enumerate(axes[: len(cuts)]):
+        ax.hist(obs[:, i], bins=60, color=OKABE_ITO[2], alpha=0.8, label="visited states")
+        for j, c in enumerate(np.asarray(cuts[i], dtype=float)):
+            ax.axvline(c, color=OKABE_ITO[0], linewidth=0.8, alpha=0.6, label="bin cut points" if j == 0 else None)
+        if limits and i in limits:
+            for sign in (-1, 1):
+                ax.axvline(
+                    sign * limits[i],
+                    color=OKABE_ITO[6],
+                    linestyle="--",
+                    linewidth=1.5,
+                    label="termination limit" if sign == 1 else None,
+                )
+        ax.set_xlabel(STATE_LABELS[i] if len(cuts) == len(STATE_LABELS) else f"state variable {i}")
+        ax.set_ylabel("steps")
+        ax.legend(fontsize=8, loc="upper right")
+    for ax in axes[len(cuts) :]:
+        ax.set_visible(False)
+    fig.suptitle(title)
+    return fig
+
+
+def plot_policy_value(
+    agent: object,
+    *,
+    x: int = 3,
+    y: int = 2,
+    fixed: dict[int, int] | None = None,
+    title: str | None = None,
+) -> Figure:
+    """The greedy action and the state value as heatmaps over two state variables (notebook 06).
+
+    Args:
+        agent: A QLearningAgent with a discretizer.
+        x, y: The state variables on the horizontal and vertical axes (default: pole angular
+            velocity across, pole angle up).
+        fixed: Bin index of every other variable, e.g. ``{0: 1, 1: 1}``; default the middle bin.
+        title: Figure title.
+
+    States whose Q-values are all still zero (never updated) are hatched.
+    """
+    from helpers.agent import QLearningAgent
+
+    if not isinstance(agent, QLearningAgent) or agent.discretizer is None:
+        raise TypeError("agent must be a QLearningAgent with a discretizer (config.make_agent(rng) gives one).")
+    shape = agent.state_bins
+    for name, v in (("x", x), ("y", y)):
+        if not isinstance(v, int) or not 0 <= v < len(shape):
+            raise ValueError(f"{name} must be a state-variable index from 0 to {len(shape) - 1}, got {v!r}.")
+    if x == y:
+        raise ValueError(f"x and y must be two different state variables, got {x} twice.")
+    fixed = dict(fixed or {})
+    index: list[int | slice] = []
+    for i, n in enumerate(shape):
+        if i in (x, y):
+            index.append(slice(None))
+        else:
+            b = fixed.get(i, n // 2)
+            if not 0 <= b < n:
+                raise ValueError(f"fixed[{i}] = {b} is outside its bins 0..{n - 1}.")
+            index.append(b)
+    q = agent.q_table[tuple(index)]  # two axes left, in increasing variable order, then actions
+    if x < y:
+        q = q.transpose(1, 0, 2)  # rows follow y, columns follow x
+    unvisited = ~q.any(axis=-1)
+    policy = np.where(unvisited, np.nan, q.argmax(axis=-1).astype(float))
+    value = np.where(unvisited, np.nan, q.max(axis=-1))
+
+    def ticks(i: int) -> list[str]:
+        c = np.asarray(agent.discretizer.cuts[i])
+        if len(c) == 0:
+            return ["all"]
+        return [f"< {c[0]:.2g}"] + [f"{a:.2g}..{b:.2g}" for a, b in itertools.pairwise(c)] + [f">= {c[-1]:.2g}"]
+
+    fig = Figure(figsize=(12, 4.5), layout="constrained")
+    ax_p, ax_v = fig.subplots(1, 2)
+    actions = ListedColormap([OKABE_ITO[5], OKABE_ITO[1]])
+    panels = ((ax_p, policy, actions, "greedy action (0 left, 1 right)"), (ax_v, value, "cividis", "max_a Q(s, a)"))
+    for ax, data, cmap, label in panels:
+        image = ax.imshow(data, origin="lower", cmap=cmap, aspect="auto")
+        for r, cidx in np.argwhere(unvisited):
+            ax.add_patch(Rectangle((cidx - 0.5, r - 0.5), 1, 1, fill=False, hatch="///", edgecolor="0.6", linewidth=0))
+        ax.set_xticks(range(shape[x]), ticks(x), rotation=45, ha="right", fontsize=8)
+        ax.set_yticks(range(shape[y]), ticks(y), fontsize=8)
+        ax.set_xlabel(STATE_LABELS[x] if len(shape) == len(STATE_LABELS) else f"state variable {x}")
+        ax.set_ylabel(STATE_LABELS[y] if len(shape) == len(STATE_LABELS) else f"state variable {y}")
+        fig.colorbar(image, ax=ax, label=label)
+    ax_p.set_title("policy")
+    ax_v.set_title("state value (hatched: never updated)")
+    if title:
+        fig.suptitle(title)
     return fig
