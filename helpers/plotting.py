@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
-from matplotlib.patches import Rectangle
+from matplotlib.patches import Patch, Rectangle
 from numpy.typing import ArrayLike
 
 from helpers._validation import check_int
@@ -187,7 +187,7 @@ def plot_learning_curves(
     ax.set_ylabel(f"return, {window}-episode moving average")
     ax.set_title(title)
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="lower right")
+    ax.legend(loc="best")
     return fig
 
 
@@ -310,14 +310,32 @@ def plot_policy_value(
     actions = ListedColormap([OKABE_ITO[5], OKABE_ITO[1]])
     panels = ((ax_p, policy, actions, "greedy action (0 left, 1 right)"), (ax_v, value, "cividis", "max_a Q(s, a)"))
     for ax, data, cmap, label in panels:
-        image = ax.imshow(data, origin="lower", cmap=cmap, aspect="auto")
+        image = ax.imshow(
+            data,
+            origin="lower",
+            cmap=cmap,
+            aspect="auto",
+            vmin=0 if ax is ax_p else None,
+            vmax=1 if ax is ax_p else None,
+        )
         for r, cidx in np.argwhere(unvisited):
             ax.add_patch(Rectangle((cidx - 0.5, r - 0.5), 1, 1, fill=False, hatch="///", edgecolor="0.6", linewidth=0))
         ax.set_xticks(range(shape[x]), ticks(x), rotation=45, ha="right", fontsize=8)
         ax.set_yticks(range(shape[y]), ticks(y), fontsize=8)
         ax.set_xlabel(STATE_LABELS[x] if len(shape) == len(STATE_LABELS) else f"state variable {x}")
         ax.set_ylabel(STATE_LABELS[y] if len(shape) == len(STATE_LABELS) else f"state variable {y}")
-        fig.colorbar(image, ax=ax, label=label)
+        if ax is ax_v:
+            fig.colorbar(image, ax=ax, label=label)
+        else:  # two actions: a legend says more than a colour scale
+            ax.legend(
+                handles=[
+                    Patch(color=OKABE_ITO[5], label="push left (0)"),
+                    Patch(color=OKABE_ITO[1], label="push right (1)"),
+                ],
+                loc="upper left",
+                fontsize=8,
+                framealpha=0.9,
+            )
     ax_p.set_title("policy")
     ax_v.set_title("state value (hatched: never updated)")
     if title:
