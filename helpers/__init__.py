@@ -56,6 +56,7 @@ from helpers.training import (
     run_experiment,
     train,
 )
+from helpers.widgets import EpisodePlayer, QTableExplorer, TrainingExplorer
 
 __version__ = "1.0.0"
 
@@ -69,14 +70,17 @@ __all__ = [
     "STATE_LABELS",
     "Discretizer",
     "Episode",
+    "EpisodePlayer",
     "EvaluationResult",
     "ExerciseIncomplete",
     "ExponentialDecay",
     "LinearDecay",
     "QLearningAgent",
     "QLearningConfig",
+    "QTableExplorer",
     "RunResult",
     "SourceDecay",
+    "TrainingExplorer",
     "TrainingResult",
     "animate_episode",
     "check_choose_action",

@@ -1,0 +1,93 @@
+"""The explorers, driven from Python: set values, click, and check what changed."""
+
+import time
+
+import pytest
+
+from helpers import EpisodePlayer, QTableExplorer, TrainingExplorer, get_preset, record_episode, run_experiment
+
+
+def test_training_explorer_trains_and_gives_a_verdict():
+    explorer = TrainingExplorer(seed=0)
+    assert explorer.result is None and explorer.curve.value == b""
+    explorer.episodes.value = 300
+    explorer.train_button.click()
+    explorer.wait(timeout=120)
+    result = explorer.result
+    assert result is not None and result.training.episodes == 300
+    assert result.evaluation.episodes == 100 and result.evaluation.solved
+    assert explorer.curve.value[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "Greedy mean return over 100 episodes" in explorer.status.value and "solved" in explorer.status.value
+    assert explorer.progress.value == 300
+    assert not explorer.train_button.disabled and explorer.stop_button.disabled
+
+
+def test_the_controls_change_the_run():
+    explorer = TrainingExplorer(seed=0)
+    explorer.episodes.value, explorer.alpha.value, explorer.gamma.value = 20, 0.3, 0.9
+    explorer.bins[3].value = 5
+    config = explorer.config_from_controls()
+    assert (config.episodes, config.learning_rate, config.gamma, config.bins[3]) == (20, 0.3, 0.9, 5)
+    explorer.train(background=False)
+    assert explorer.result.agent.q_table.shape == (*config.bins, 2)
+    assert explorer.result.agent.gamma == 0.9
+    first_curve = explorer.curve.value
+    explorer.seed.value = 1
+    explorer.train(background=False)
+    assert explorer.curve.value != first_curve
+
+
+def test_a_long_run_can_be_stopped():
+    explorer = TrainingExplorer(get_preset("source"), seed=0)
+    explorer.episodes.value = 3000
+    explorer.train_button.click()
+    time.sleep(0.5)
+    assert explorer.stop_button.disabled is False
+    explorer.stop_button.click()
+    explorer.wait(timeout=60)
+    assert explorer.result.training.stopped_early
+    assert explorer.result.training.episodes < 3000
+    assert "stopped early" in explorer.status.value
+
+
+def test_bad_settings_and_failures_show_a_plain_message():
+    explorer = TrainingExplorer(seed=0)
+    explorer.seed.value = -1
+    explorer.train_button.click()
+    assert "seed must be at least 0, got -1" in explorer.status.value and explorer.result is None
+    source = TrainingExplorer(get_preset("source"))
+    source.bins[0].value = 1  # the source's layout needs at least 2 edges per variable
+    source.train_button.click()
+    assert "bins[0] must be at least 2" in source.status.value
+    broken = TrainingExplorer(get_preset("tuned").replace(env_id="CartPole-v9"))
+    broken.train(background=False)
+    assert "Training failed: cannot create the environment" in broken.status.value
+    assert "Traceback" not in broken.status.value
+
+
+def test_episode_player_steps_through_the_episode():
+    episode = record_episode("random", seed=2)
+    player = EpisodePlayer(episode)
+    first = player.frame.value
+    assert first[:8] == b"\x89PNG\r\n\x1a\n" and "step 0 of" in player.info.value
+    player.slider.value = 5
+    assert player.frame.value != first and "step 5 of" in player.info.value
+    assert f"action: <b>{int(episode.actions[5])}</b>" in player.info.value
+    assert f"{episode.observations[5][2]:+.3f}" in player.info.value
+    player.slider.value = player.slider.max
+    assert "terminated" in player.info.value
+    assert player.play.max == episode.steps and player.play.interval == 20
+    with pytest.raises(TypeError, match="needs an Episode"):
+        EpisodePlayer("episode")
+
+
+def test_q_table_explorer_slices_the_table():
+    agent = run_experiment(get_preset("tuned").replace(episodes=60), 0).agent
+    explorer = QTableExplorer(agent)
+    first = explorer.image.value
+    assert first[:8] == b"\x89PNG\r\n\x1a\n"
+    assert explorer.fixed[2].disabled and explorer.fixed[3].disabled and not explorer.fixed[0].disabled
+    explorer.x.value, explorer.y.value = 2, 3
+    assert explorer.image.value != first
+    explorer.y.value = 2
+    assert "two different state variables" in explorer.status.value
