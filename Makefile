@@ -12,7 +12,6 @@ STAMP  := $(VENV)/.installed
 FIRST_NOTEBOOK := notebooks/00_introduction.ipynb
 # JupyterLab listens on this machine only (127.0.0.1) and always with a random token, passed
 # in the environment (JUPYTER_TOKEN) so that other users cannot read it from the process list.
-# Kernels talk to the server over local IPC sockets rather than unencrypted TCP ports.
 LAB_PORT ?= 8888
 LAB_ARGS ?=
 
@@ -39,7 +38,7 @@ lab: $(STAMP)
 	echo "Opening the course at http://127.0.0.1:$(LAB_PORT)/lab?token=$$JUPYTER_TOKEN"; \
 	$(BIN)/jupyter lab "$$target" \
 		--ServerApp.ip=127.0.0.1 --ServerApp.port=$(LAB_PORT) --ServerApp.port_retries=0 \
-		--KernelManager.transport=ipc --ServerApp.root_dir="$(CURDIR)" $$as_root $(LAB_ARGS)
+		--ServerApp.root_dir="$(CURDIR)" $$as_root $(LAB_ARGS)
 
 test: $(STAMP)
 	$(BIN)/python -m ruff check helpers tests benchmarks notebooks

@@ -116,7 +116,7 @@ class TrainingExplorer:
         self.train_button = w.Button(description="Train", button_style="success", icon="play")
         self.stop_button = w.Button(description="Stop", button_style="warning", icon="stop", disabled=True)
         self.progress = w.IntProgress(value=0, min=0, max=c.episodes, description="episodes", style=style)
-        self.curve = w.Image(format="png")
+        self.curve = w.Image(format="png", layout=w.Layout(display="none", width="620px"))  # shown once drawn
         self.status = w.HTML(_message("info", "Set the controls, then press Train."))
         self.result: RunResult | None = None
         self._stop = threading.Event()
@@ -138,7 +138,8 @@ class TrainingExplorer:
                 self.progress,
             ]
         )
-        self.widget = w.VBox([w.HBox([controls, self.curve]), self.status])
+        controls.layout = w.Layout(min_width="430px")
+        self.widget = w.VBox([w.HBox([controls, self.curve], layout=w.Layout(flex_flow="row wrap")), self.status])
 
     def _ipython_display_(self) -> None:
         from IPython.display import display
@@ -198,6 +199,7 @@ class TrainingExplorer:
             if now - self._last_draw > 0.5:  # redraw at most twice a second
                 self._last_draw = now
                 self.curve.value = _png(plot_learning_curve(returns, threshold=threshold, title="Training progress"))
+                self.curve.layout.display = None
             return self._stop.is_set()
 
         env = None
@@ -214,6 +216,7 @@ class TrainingExplorer:
                 on_episode_end=on_episode_end,
             )
             self.curve.value = _png(plot_learning_curve(training, title="Training progress"))
+            self.curve.layout.display = None
             evaluation = evaluate(env, agent, episodes=config.eval_episodes, seed=seed + EVALUATION_SEED_OFFSET)
             self.result = RunResult(config, seed, agent, training, evaluation)
             stopped = " (stopped early)" if training.stopped_early else ""
