@@ -118,14 +118,17 @@ def test_explorer_in_a_real_browser(lab):
             train = page.get_by_role("button", name="Train")
             # Run All, once the kernel is idle; a run requested while the kernel is still
             # connecting can be dropped, so ask again if nothing appears.
-            for _attempt in range(4):
-                page.wait_for_selector("[data-status='idle']", timeout=120_000)
-                page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click()
-                page.get_by_text("Run All Cells", exact=True).click()
+            for _attempt in range(6):
                 try:
+                    accept = page.locator(".jp-Dialog .jp-mod-accept")
+                    if accept.count():  # "Select Kernel" can come up while the session starts
+                        accept.first.click(timeout=10_000)
+                    page.wait_for_selector("[data-status='idle']", timeout=60_000)
+                    page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click(timeout=10_000)
+                    page.get_by_text("Run All Cells", exact=True).click(timeout=10_000)
                     train.wait_for(timeout=30_000)
                     break
-                except Exception:
+                except Exception:  # noqa: BLE001 - asked again, then reported below
                     continue
             train.wait_for(timeout=30_000)
             gif = page.locator("img[src^='data:image/gif']")
