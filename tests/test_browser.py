@@ -128,7 +128,7 @@ def test_explorer_in_a_real_browser(lab):
                     page.get_by_text("Run All Cells", exact=True).click(timeout=10_000)
                     train.wait_for(timeout=30_000)
                     break
-                except Exception:  # noqa: BLE001 - asked again, then reported below
+                except Exception:
                     continue
             train.wait_for(timeout=30_000)
             gif = page.locator("img[src^='data:image/gif']")
