@@ -126,7 +126,7 @@ def test_explorer_in_a_real_browser(lab):
                     page.wait_for_selector("[data-status='idle']", timeout=60_000)
                     page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click(timeout=10_000)
                     page.get_by_text("Run All Cells", exact=True).click(timeout=10_000)
-                    train.wait_for(timeout=30_000)
+                    train.wait_for(timeout=15_000)
                     break
                 except Exception:
                     continue
