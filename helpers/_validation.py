@@ -47,6 +47,13 @@ def check_number(
     return value
 
 
+def check_flag(name: str, value: object) -> bool:
+    """Return ``value`` as a ``bool`` if it is True or False (NumPy's bool included)."""
+    if not isinstance(value, bool | np.bool_):
+        raise TypeError(f"{name} must be True or False, got {value!r}.")
+    return bool(value)
+
+
 def check_rng(rng: object) -> np.random.Generator:
     """Insist on an explicit ``np.random.Generator`` (never the global ``np.random`` state)."""
     if not isinstance(rng, np.random.Generator):

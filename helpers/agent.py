@@ -31,7 +31,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from helpers._validation import check_int, check_number, check_rng
-from helpers.discretization import Discretizer
+from helpers.discretization import Discretizer, row_major_strides
 from helpers.schedules import Schedule, SourceDecay
 
 __all__ = ["QLearningAgent", "State"]
@@ -122,10 +122,7 @@ class QLearningAgent:
         # A 2-D view of the same memory, one row per flat state: q_table[s_tuple] and
         # _q[flat] are the same numbers, and a flat row index is faster to use.
         self._q: np.ndarray = self.q_table.reshape(self.n_states, self.action_size)
-        strides = [1] * len(self.state_bins)
-        for i in range(len(self.state_bins) - 2, -1, -1):
-            strides[i] = strides[i + 1] * self.state_bins[i + 1]
-        self._strides = tuple(strides)
+        self._strides = row_major_strides(self.state_bins)
 
     # ------------------------------------------------------------------ states
     def flat_state(self, state: State) -> int:

@@ -144,11 +144,7 @@ class Discretizer:
         self.cuts: tuple[np.ndarray, ...] = tuple(checked)
         self.shape: tuple[int, ...] = tuple(len(c) + 1 for c in self.cuts)
         self.n_states: int = math.prod(self.shape)
-        # Row-major strides, so flat_index agrees with np.ravel_multi_index(indices, shape).
-        strides = [1] * len(self.shape)
-        for i in range(len(self.shape) - 2, -1, -1):
-            strides[i] = strides[i + 1] * self.shape[i + 1]
-        self.strides: tuple[int, ...] = tuple(strides)
+        self.strides: tuple[int, ...] = row_major_strides(self.shape)
         self._single_shape = (len(self.shape),)
         # Plain Python lists for the single-observation path: bisect on floats avoids the
         # ~1 microsecond of overhead that every NumPy call on a tiny array costs.
@@ -304,6 +300,17 @@ class Discretizer:
 
     def __repr__(self) -> str:
         return f"Discretizer(shape={self.shape}, n_states={self.n_states})"
+
+
+def row_major_strides(shape: Sequence[int]) -> tuple[int, ...]:
+    """How far one step along each axis moves the flat index, row-major (C order).
+
+    ``sum(i * s for i, s in zip(indices, strides))`` equals ``np.ravel_multi_index(indices, shape)``.
+    """
+    strides = [1] * len(shape)
+    for i in range(len(shape) - 2, -1, -1):
+        strides[i] = strides[i + 1] * shape[i + 1]
+    return tuple(strides)
 
 
 def _refuse_reset_tuple(observation: object) -> None:

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
-from helpers._validation import check_int, check_rng, check_seed
+from helpers._validation import check_flag, check_int, check_rng, check_seed
 from helpers.agent import QLearningAgent
 from helpers.config import QLearningConfig
 
@@ -94,12 +94,6 @@ def _check_env(env: object, agent: QLearningAgent | None = None) -> None:
             f"the environment's observations have shape {shape} but the agent's discretizer expects "
             f"({agent.discretizer.n_variables},); create the agent for this environment."
         )
-
-
-def _check_flag(name: str, value: object) -> bool:
-    if not isinstance(value, bool | np.bool_):
-        raise TypeError(f"{name} must be True or False, got {value!r}.")
-    return bool(value)
 
 
 def _threshold(env: gym.Env) -> float:
@@ -260,7 +254,7 @@ def train(
     episodes = check_int("episodes", episodes, minimum=1)
     seed = check_seed("seed", seed)
     cap = math.inf if max_steps is None else check_int("max_steps", max_steps, minimum=1)
-    progress = _check_flag("progress", progress)
+    progress = check_flag("progress", progress)
     if not isinstance(agent, QLearningAgent):
         raise TypeError(f"agent must be a QLearningAgent, got {type(agent).__name__}.")
     _check_env(env, agent)
@@ -358,7 +352,7 @@ def evaluate(
     episodes = check_int("episodes", episodes, minimum=1)
     seed = check_seed("seed", seed)
     cap = math.inf if max_steps is None else check_int("max_steps", max_steps, minimum=1)
-    progress = _check_flag("progress", progress)
+    progress = check_flag("progress", progress)
     _check_env(env, policy if isinstance(policy, QLearningAgent) else None)
     act = _as_policy(policy, env)
     returns = np.zeros(episodes)
