@@ -162,23 +162,32 @@ class QLearningAgent:
         """Epsilon-greedy: a random action with probability epsilon, else a greedy one.
 
         Taught in notebook 03. Ties among the best actions are broken at random.
+
+        Every decision draws exactly two uniform numbers on [0, 1): ``u`` decides whether to
+        explore (``u < epsilon``) and ``v`` picks the random action, or the action among tied
+        best ones. Drawing the same count whatever happens keeps the agent's random stream in
+        step with its decisions, so the vectorized trainer (notebook 08a) can reproduce this
+        agent exactly.
         """
         s = self.flat_state(state)
-        if self._uniform() < self.epsilon:
-            # Explore. floor(U * n) with U uniform on [0, 1) is uniform on {0, ..., n-1}.
-            return int(self._uniform() * self.action_size)
-        return self._greedy(s)
+        u = self._uniform()
+        v = self._uniform()
+        if u < self.epsilon:
+            # Explore: floor(v * n) with v uniform on [0, 1) is uniform on {0, ..., n-1}.
+            return int(v * self.action_size)
+        return self._greedy(s, v)
 
     def _uniform(self) -> float:
-        """One uniform number on [0, 1) from ``rng``, drawn in blocks of 1024.
+        """The next uniform number on [0, 1) from ``rng``, drawn in blocks of 1024.
 
         A single ``rng.random()`` call costs about half a microsecond, as much as the rest of the
-        agent's work per step; a block costs the same per call and the sequence is still fixed by
-        the seed.
+        agent's work per step; a block costs the same per call. The numbers come out in the
+        generator's own order, so the stream is ``rng.random(n)`` whatever the block size.
         """
         buffer = self._uniforms
         if not buffer:
-            buffer.extend(self.rng.random(1024).tolist())
+            # Reversed, so that pop() (the fast end of a list) returns them first to last.
+            buffer.extend(reversed(self.rng.random(1024).tolist()))
         return buffer.pop()
 
     def greedy_action(self, observation: ArrayLike) -> int:
@@ -193,13 +202,16 @@ class QLearningAgent:
             )
         return self._greedy(self.discretizer.flat_index(observation))
 
-    def _greedy(self, s: int) -> int:
+    def _greedy(self, s: int, tie: float | None = None) -> int:
+        """The best action in state row ``s``; ``tie`` (uniform on [0, 1)) picks among equals."""
         row = self._q[s].tolist()
         best = max(row)
         if row.count(best) == 1 or self.tie_break == "first":
             return row.index(best)
         ties = [a for a, value in enumerate(row) if value == best]
-        return ties[int(self._uniform() * len(ties))]
+        if tie is None:
+            tie = self._uniform()
+        return ties[int(tie * len(ties))]
 
     # ------------------------------------------------------------------ learning
     def update_q_value(self, state: State, action: int, reward: float, next_state: State, terminated: bool) -> float:

@@ -45,6 +45,10 @@ class SourceDecay:
     def __call__(self, value: float) -> float:
         return value * self.decay if value > self.minimum else value
 
+    def apply(self, values: np.ndarray) -> np.ndarray:
+        """The same rule on an array of values, one per agent (the vectorized trainer)."""
+        return np.where(values > self.minimum, values * self.decay, values)
+
 
 @dataclass(frozen=True)
 class ExponentialDecay:
@@ -63,6 +67,10 @@ class ExponentialDecay:
 
     def __call__(self, value: float) -> float:
         return max(self.floor, value * self.decay)
+
+    def apply(self, values: np.ndarray) -> np.ndarray:
+        """The same rule on an array of values, one per agent (the vectorized trainer)."""
+        return np.maximum(self.floor, values * self.decay)
 
 
 @dataclass(frozen=True)
@@ -89,6 +97,12 @@ class LinearDecay:
         # Repeated subtraction leaves rounding dust (1e-16 instead of 0 after ``steps`` calls):
         # snap to the end once within a millionth of a step of it.
         return self.end if nxt <= self.end + 1e-6 * step else nxt
+
+    def apply(self, values: np.ndarray) -> np.ndarray:
+        """The same rule on an array of values, one per agent (the vectorized trainer)."""
+        step = (self.start - self.end) / self.steps
+        nxt = values - step
+        return np.where(nxt <= self.end + 1e-6 * step, self.end, nxt)
 
 
 Schedule = SourceDecay | ExponentialDecay | LinearDecay

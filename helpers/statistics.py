@@ -1,0 +1,185 @@
+"""Results over many seeds, with 95% intervals (notebook 08a).
+
+A single run's number says little: rerun with another seed and it changes. These functions
+summarise N runs so that two settings can be compared honestly:
+
+* :func:`wilson_interval` for a solve rate (k solved out of n). Unlike ``p +- 1.96 sqrt(p(1-p)/n)``
+  it stays inside [0, 1] and does not collapse to zero width at 0/n or n/n.
+* :func:`interquartile_mean`, the mean of the middle 50% of the values: less thrown about by a
+  few failed seeds than the mean, and using more of the data than the median.
+* :func:`bootstrap_interval`, a percentile bootstrap of any statistic (``scipy.stats.bootstrap``).
+* :func:`seed_statistics`, all of it for a set of runs, as a :class:`SeedStatistics` that prints
+  as a short table.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+from scipy import stats
+
+from helpers._validation import check_int, check_number, check_seed
+
+__all__ = ["SeedStatistics", "bootstrap_interval", "interquartile_mean", "seed_statistics", "wilson_interval"]
+
+
+def wilson_interval(successes: int, trials: int, confidence: float = 0.95) -> tuple[float, float]:
+    """Wilson score interval for a proportion ``successes / trials`` (notebook 08a).
+
+    With :math:`\\hat p = k/n` and :math:`z` the normal quantile (1.96 for 95%):
+
+    .. math::
+
+        \\frac{\\hat p + z^2/2n}{1 + z^2/n} \\pm \\frac{z}{1 + z^2/n}
+        \\sqrt{\\frac{\\hat p (1 - \\hat p)}{n} + \\frac{z^2}{4 n^2}}
+
+    Example: 98 solved out of 100 gives (0.930, 0.994).
+    """
+    trials = check_int("trials", trials, minimum=1)
+    successes = check_int("successes", successes, minimum=0)
+    if successes > trials:
+        raise ValueError(f"successes ({successes}) cannot exceed trials ({trials}).")
+    check_number("confidence", confidence, low=0.0, high=1.0, low_open=True, high_open=True)
+    z = float(stats.norm.ppf(0.5 + confidence / 2))
+    p = successes / trials
+    denominator = 1 + z * z / trials
+    centre = (p + z * z / (2 * trials)) / denominator
+    half = z / denominator * math.sqrt(p * (1 - p) / trials + z * z / (4 * trials * trials))
+    # Clip rounding dust: at k = 0 or k = n one end is exactly 0 or 1.
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def interquartile_mean(values: ArrayLike, axis: int = -1) -> np.ndarray | float:
+    """Mean of the middle 50% of ``values`` (25% trimmed from each end) (notebook 08a)."""
+    return stats.trim_mean(np.asarray(values, dtype=np.float64), 0.25, axis=axis)
+
+
+def bootstrap_interval(
+    values: ArrayLike,
+    statistic: Callable[..., np.ndarray | float] = np.mean,
+    *,
+    seed: int,
+    confidence: float = 0.95,
+    resamples: int = 9999,
+) -> tuple[float, float]:
+    """Percentile bootstrap interval of ``statistic`` over ``values`` (notebook 08a).
+
+    Draw the values with replacement ``resamples`` times, compute the statistic on each draw,
+    and keep the middle ``confidence`` of the results. ``statistic`` must accept ``axis=``
+    (``np.mean``, ``np.median``, :func:`interquartile_mean` do). With fewer than 2 values there is
+    no interval (NaN, NaN); with all values equal it is that value.
+    """
+    data = np.asarray(values, dtype=np.float64).reshape(-1)
+    seed = check_seed("seed", seed)
+    resamples = check_int("resamples", resamples, minimum=100)
+    check_number("confidence", confidence, low=0.0, high=1.0, low_open=True, high_open=True)
+    if not np.all(np.isfinite(data)):
+        raise ValueError("bootstrap_interval needs finite values; drop the NaNs (unsolved runs?) first.")
+    if len(data) < 2:
+        return math.nan, math.nan
+    if np.all(data == data[0]):
+        return float(data[0]), float(data[0])
+    result = stats.bootstrap(
+        (data,),
+        statistic,
+        confidence_level=confidence,
+        n_resamples=resamples,
+        method="percentile",
+        rng=np.random.default_rng(seed),
+    )
+    return float(result.confidence_interval.low), float(result.confidence_interval.high)
+
+
+@dataclass(frozen=True)
+class SeedStatistics:
+    """Solve rate, steps to solve and final returns over seeds, with 95% intervals (notebook 08a).
+
+    Attributes:
+        runs: Number of runs (seeds).
+        solved: How many solved within the budget.
+        solve_rate_interval: Wilson 95% interval of the solve rate.
+        steps_quartiles: 25th, 50th (median) and 75th percentiles of the steps to solve, with
+            unsolved runs counted as never solving (inf): a quartile is inf when it falls on them.
+        final_mean: Mean final greedy return, and its bootstrap 95% interval.
+        final_iqm: Interquartile mean of the final greedy return, and its bootstrap 95% interval.
+        budget: Training steps each run had.
+    """
+
+    runs: int
+    solved: int
+    solve_rate_interval: tuple[float, float]
+    steps_quartiles: tuple[float, float, float]
+    final_mean: float
+    final_mean_interval: tuple[float, float]
+    final_iqm: float
+    final_iqm_interval: tuple[float, float]
+    budget: int
+
+    @property
+    def solve_rate(self) -> float:
+        """Fraction of runs that solved."""
+        return self.solved / self.runs
+
+    @property
+    def median_steps(self) -> float:
+        """Median steps to solve (inf when fewer than half solved)."""
+        return self.steps_quartiles[1]
+
+    def __str__(self) -> str:
+        def steps(v: float) -> str:
+            return f"{v:,.0f}" if math.isfinite(v) else f"> {self.budget:,}"
+
+        low, high = self.solve_rate_interval
+        q1, q2, q3 = self.steps_quartiles
+        rows = [
+            ("solved", f"{self.solved}/{self.runs}", f"{low:.1%} to {high:.1%} (Wilson)"),
+            ("steps to solve, median", steps(q2), f"quartiles {steps(q1)} to {steps(q3)}"),
+            ("final greedy return, mean", f"{self.final_mean:.1f}", _interval(self.final_mean_interval)),
+            ("final greedy return, IQM", f"{self.final_iqm:.1f}", _interval(self.final_iqm_interval)),
+        ]
+        width = max(len(r[0]) for r in rows)
+        lines = [f"{'':{width}}  {'value':>10}  95% interval"]
+        lines += [f"{name:{width}}  {value:>10}  {spread}" for name, value, spread in rows]
+        return "\n".join(lines)
+
+
+def _interval(pair: tuple[float, float]) -> str:
+    low, high = pair
+    return "n/a (one run)" if math.isnan(low) else f"{low:.1f} to {high:.1f} (bootstrap)"
+
+
+def seed_statistics(
+    steps_to_solve: ArrayLike, final_returns: ArrayLike, *, budget: int, seed: int = 0
+) -> SeedStatistics:
+    """Summarise runs: ``steps_to_solve`` (NaN where unsolved) and the final greedy mean returns.
+
+    Taught in notebook 08a; :meth:`helpers.MultiSeedResult.statistics` calls it.
+    """
+    steps = np.asarray(steps_to_solve, dtype=np.float64).reshape(-1)
+    finals = np.asarray(final_returns, dtype=np.float64).reshape(-1)
+    budget = check_int("budget", budget, minimum=1)
+    if len(steps) == 0 or len(steps) != len(finals):
+        raise ValueError(
+            f"steps_to_solve and final_returns need one value per run, got {len(steps)} and {len(finals)}."
+        )
+    solved = np.isfinite(steps)
+    # Quartiles with unsolved runs placed above the budget: a quartile that lands on (or between
+    # a solved run and) an unsolved one is reported as "more than the budget" (inf).
+    beyond = float(budget) * 10
+    quartiles = np.quantile(np.where(solved, steps, beyond), [0.25, 0.5, 0.75])
+    quartiles = tuple(float(v) if v <= budget else math.inf for v in quartiles)
+    return SeedStatistics(
+        runs=len(steps),
+        solved=int(solved.sum()),
+        solve_rate_interval=wilson_interval(int(solved.sum()), len(steps)),
+        steps_quartiles=quartiles,
+        final_mean=float(finals.mean()),
+        final_mean_interval=bootstrap_interval(finals, np.mean, seed=seed),
+        final_iqm=float(interquartile_mean(finals)),
+        final_iqm_interval=bootstrap_interval(finals, interquartile_mean, seed=seed),
+        budget=budget,
+    )

@@ -1,0 +1,635 @@
+"""A hundred agents at once: tabular Q-learning on Gymnasium's vectorized CartPole (notebook 08a).
+
+One training run proves little in RL: the same settings solve on one seed and fail on the next.
+:func:`train_agents` trains N independent agents (one Q-table each) side by side on
+``gym.make_vec("CartPole-v1", num_envs=N, vectorization_mode="vector_entry_point")``, a CartPole
+written in NumPy that steps all N carts with one call. The algorithm is exactly the one of
+:func:`helpers.train`: the same epsilon-greedy choice, the same update, the same schedules after
+each episode. With one agent and the same seed it reproduces ``train`` number for number.
+
+Three things differ from a single environment:
+
+* **Next-step autoreset.** When episode ``k`` of cart ``i`` ends at step ``t``, step ``t + 1``
+  does not move the cart: it ignores the action and returns the first observation of episode
+  ``k + 1`` with reward 0. That is not a transition of the task, so the trainer neither learns
+  from it nor counts it as a training step, and the agent draws no random number for it.
+* **Randomness.** Agent ``i`` explores with its own stream ``np.random.default_rng(seeds[i])``,
+  one uniform number per decision as :meth:`helpers.QLearningAgent.choose_action` draws it. The
+  starting states come from the vector environment's one generator, reset once with
+  ``seed=seeds[0]``: a run is fixed by its list of seeds.
+* **Steps to solve.** Every ``eval_every`` steps each agent not yet solved plays 100 greedy
+  episodes on seeds disjoint from training. It is solved at the first evaluation where the mean
+  return is at least the threshold (CartPole-v1: 475), and its training steps at that moment are
+  its *steps to solve*. Evaluation steps are counted apart, never as training.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import gymnasium as gym
+import numpy as np
+
+from helpers._validation import check_flag, check_int, check_seed
+from helpers.agent import QLearningAgent
+from helpers.config import QLearningConfig
+from helpers.discretization import Discretizer
+from helpers.statistics import SeedStatistics, seed_statistics
+from helpers.training import EVALUATION_SEED_OFFSET
+
+__all__ = ["MultiSeedResult", "evaluate_agents", "make_vector_env", "train_agents"]
+
+#: Uniform numbers kept per agent; refilled from the agent's generator when a block is used up.
+_BLOCK = 2048
+
+
+def make_vector_env(env_id: str, num_envs: int, max_episode_steps: int | None = None) -> gym.vector.VectorEnv:
+    """Gymnasium's NumPy-vectorized environment: ``num_envs`` copies stepped by one call (notebook 08a).
+
+    Args:
+        env_id: An id with a vectorized implementation (``"CartPole-v1"``).
+        num_envs: Number of copies, >= 1.
+        max_episode_steps: Time limit per episode; None keeps the id's own (CartPole-v1: 500).
+    """
+    num_envs = check_int("num_envs", num_envs, minimum=1)
+    if not isinstance(env_id, str):
+        raise TypeError(f"env_id must be a Gymnasium id such as 'CartPole-v1', got {env_id!r}.")
+    try:
+        spec = gym.spec(env_id)
+    except gym.error.Error as exc:
+        raise ValueError(f"cannot create the environment {env_id!r}: {exc}") from None
+    if spec.vector_entry_point is None:
+        with_vector = sorted(k for k, s in gym.registry.items() if s.vector_entry_point and "/" not in k)
+        raise ValueError(
+            f"{env_id!r} has no vectorized version, so many agents cannot be trained on it at once; "
+            f"ids that have one: {', '.join(with_vector)}."
+        )
+    kwargs = {} if max_episode_steps is None else {"max_episode_steps": max_episode_steps}
+    return gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point", **kwargs)
+
+
+class _Population:
+    """The Q-tables of N agents in one array, and how each agent's observations become rows.
+
+    Agent ``i`` owns rows ``offset[i] .. offset[i] + n_states[i] - 1`` of ``q`` (shape
+    ``(total rows, 2)``). Agents that share a discretizer are grouped, so a batch of
+    observations is discretized once per group, not once per agent.
+    """
+
+    def __init__(self, configs: Sequence[QLearningConfig]) -> None:
+        self.size = len(configs)
+        self.tie_random = np.array([c.tie_break == "random" for c in configs])
+        # Agents with the same bins share one discretizer: build each once, not once per agent.
+        by_bins: dict[tuple, int] = {}
+        self.groups: list[Discretizer] = []
+        group_of = np.empty(self.size, dtype=np.int64)
+        for i, c in enumerate(configs):
+            key = (c.bin_layout, c.bins, c.low, c.high)
+            if key not in by_bins:
+                by_bins[key] = len(self.groups)
+                self.groups.append(c.make_discretizer())
+            group_of[i] = by_bins[key]
+        self.group_of = group_of
+        self.shapes = [self.groups[g].shape for g in group_of]
+        n_states = np.array([self.groups[g].n_states for g in group_of], dtype=np.int64)
+        self.offset = np.concatenate(([0], np.cumsum(n_states)[:-1]))
+        self.q = np.zeros((int(n_states.sum()), 2))
+        self.n_states = n_states
+
+    def rows_for(self, owners: np.ndarray) -> _RowMap:
+        """How to turn observations of envs owned by ``owners[j]`` (agent numbers) into rows."""
+        return _RowMap(self, owners)
+
+    def table(self, i: int) -> np.ndarray:
+        """A copy of agent ``i``'s Q-table, shaped ``bins + (2,)``."""
+        start = int(self.offset[i])
+        return self.q[start : start + int(self.n_states[i])].reshape(self.shapes[i] + (2,)).copy()
+
+
+class _RowMap:
+    """Observations of a batch of envs -> where each env's agent keeps Q(s, 0) in the flat table.
+
+    With two actions, row ``r`` of the table holds Q(s, 0) at flat position ``2 r`` and Q(s, 1)
+    at ``2 r + 1``; reading single numbers from the flat array is several times faster than
+    reading rows of the 2-D one.
+
+    A state variable's bin index is the number of cut points at or below its value, and the
+    row is ``sum_k index_k * stride_k``. So the position is one sum over *all* cut points of
+    all variables: ``sum_{k, j} 2 stride_k [x_k >= c_kj]``, a comparison of the observations
+    against one row of cut points followed by a matrix-vector product. That is branch-free,
+    and on fresh observations several times faster than a binary search per variable (which
+    mispredicts about half of its branches).
+    """
+
+    def __init__(self, population: _Population, owners: np.ndarray) -> None:
+        self.base = 2 * population.offset[owners]
+        groups = population.group_of[owners]
+        # Per group of envs: (their positions, or None for all; the state variable of each
+        # cut point; the cut points as float64 and as float32; the weight 2 * stride of each).
+        self.parts = []
+        for g, d in enumerate(population.groups):
+            where = np.flatnonzero(groups == g)
+            if len(where) == 0:
+                continue
+            columns = np.array([k for k, c in enumerate(d.cuts) for _ in c], dtype=np.intp)
+            cuts = np.concatenate(d.cuts) if len(columns) else np.zeros(0)
+            weights = np.concatenate([np.full(len(c), 2.0 * s) for c, s in zip(d.cuts, d.strides, strict=True)])
+            self.parts.append(
+                (
+                    None if len(where) == len(owners) else where,
+                    columns,
+                    cuts,
+                    _float32_ceiling(cuts),
+                    weights,
+                    weights.astype(np.float32),
+                )
+            )
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        cells = self.base
+        for where, columns, cuts, cuts32, weights, weights32 in self.parts:
+            if len(columns) == 0:
+                continue
+            part = obs if where is None else obs[where]
+            if part.dtype == np.float32:
+                # For a float32 x, x >= c exactly when x >= the smallest float32 >= c, so the
+                # float32 comparison gives the same bins as float64; the sums are small integers,
+                # exact in float32.
+                flat = (part[:, columns] >= cuts32).astype(np.float32) @ weights32
+            else:
+                flat = (part[:, columns] >= cuts).astype(np.float64) @ weights
+            flat = flat.astype(np.int64)
+            if where is None:
+                cells = cells + flat
+            else:
+                cells = cells.copy() if cells is self.base else cells
+                cells[where] += flat
+        return cells
+
+
+def _float32_ceiling(values: np.ndarray) -> np.ndarray:
+    """The smallest float32 at or above each float64 value."""
+    rounded = values.astype(np.float32)
+    below = rounded.astype(np.float64) < values
+    return np.where(below, np.nextafter(rounded, np.float32(np.inf)), rounded).astype(np.float32)
+
+
+@dataclass(frozen=True)
+class MultiSeedResult:
+    """N agents trained side by side, their steps to solve and final greedy returns (notebook 08a).
+
+    Element ``i`` of every per-agent array belongs to the agent trained with ``seeds[i]``.
+
+    Attributes:
+        configs: The settings of each agent.
+        seeds: Each agent's seed.
+        q_tables: Each agent's Q-table at the end of training, shaped ``bins + (2,)``.
+        steps_to_solve: Training steps at the first evaluation that solved, NaN if none did.
+        training_steps: Training steps each agent took (the budget).
+        final_returns: The final greedy evaluation, shape ``(N, eval_episodes)``.
+        episode_returns: Training return of each episode, one array per agent.
+        episode_end_steps: The agent's training step at which each of those episodes ended.
+        evaluations: How many times the agents were evaluated during training.
+        evaluation_steps: Environment steps spent on evaluation (not counted as training).
+        eval_every: Training steps between evaluations.
+        threshold: The solved threshold (CartPole-v1: 475).
+        wall_time_s: Seconds for the whole run, evaluations included.
+    """
+
+    configs: tuple[QLearningConfig, ...]
+    seeds: tuple[int, ...]
+    q_tables: tuple[np.ndarray, ...]
+    steps_to_solve: np.ndarray
+    training_steps: np.ndarray
+    final_returns: np.ndarray
+    episode_returns: tuple[np.ndarray, ...]
+    episode_end_steps: tuple[np.ndarray, ...]
+    evaluations: int
+    evaluation_steps: int
+    eval_every: int
+    threshold: float
+    wall_time_s: float
+
+    @property
+    def n_agents(self) -> int:
+        """Number of agents (seeds)."""
+        return len(self.seeds)
+
+    @property
+    def solved(self) -> np.ndarray:
+        """True for each agent that reached the threshold at some evaluation."""
+        return np.isfinite(self.steps_to_solve)
+
+    @property
+    def final_mean_returns(self) -> np.ndarray:
+        """Each agent's mean greedy return in the final evaluation."""
+        return self.final_returns.mean(axis=1)
+
+    @property
+    def steps_per_second(self) -> float:
+        """Training throughput in agent-steps per second of wall time (evaluations included)."""
+        return float(self.training_steps.sum()) / self.wall_time_s if self.wall_time_s > 0 else math.inf
+
+    def statistics(self, *, seed: int = 0) -> SeedStatistics:
+        """Solve rate, steps to solve and final returns with 95% intervals (bootstrap seeded by ``seed``)."""
+        return seed_statistics(
+            self.steps_to_solve, self.final_mean_returns, budget=int(self.training_steps.max()), seed=seed
+        )
+
+    def agent(self, i: int) -> QLearningAgent:
+        """Agent ``i`` as a :class:`~helpers.QLearningAgent`, to watch, save or evaluate alone."""
+        i = check_int("i", i, minimum=0)
+        if i >= self.n_agents:
+            raise ValueError(f"there are {self.n_agents} agents, numbered 0 to {self.n_agents - 1}; got {i}.")
+        agent = self.configs[i].make_agent(np.random.default_rng(self.seeds[i]))
+        agent.q_table[...] = self.q_tables[i]
+        agent.epsilon = 0.0
+        return agent
+
+    def curves(self, window: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Learning curves on a common axis of training steps, one row per agent.
+
+        Each agent's training returns are averaged over the episodes that ended in each window
+        of ``window`` steps (default: ``eval_every``). Returns ``(window ends, curves)``.
+        """
+        window = self.eval_every if window is None else check_int("window", window, minimum=1)
+        n = int(self.training_steps.max()) // window
+        if n < 1:
+            raise ValueError(f"training took {int(self.training_steps.max())} steps, less than one window of {window}.")
+        curves = np.full((self.n_agents, n), np.nan)
+        for i, (returns, ends) in enumerate(zip(self.episode_returns, self.episode_end_steps, strict=True)):
+            which = (ends - 1) // window
+            keep = which < n
+            sums = np.bincount(which[keep], weights=returns[keep], minlength=n)
+            counts = np.bincount(which[keep], minlength=n)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                curves[i] = np.where(counts > 0, sums / np.maximum(counts, 1), np.nan)
+        return np.arange(1, n + 1) * window, curves
+
+    def __str__(self) -> str:
+        stats = self.statistics()
+        head = (
+            f"{self.n_agents} agents, {int(self.training_steps.max()):,} training steps each, evaluated every "
+            f"{self.eval_every:,} steps ({self.evaluations} evaluations, {self.evaluation_steps:,} evaluation "
+            f"steps), {self.wall_time_s:.1f} s"
+        )
+        return f"{head}\n{stats}"
+
+
+def train_agents(
+    config: QLearningConfig | Sequence[QLearningConfig],
+    seeds: Sequence[int],
+    *,
+    training_steps: int = 100_000,
+    eval_every: int | None = 2_000,
+    eval_episodes: int = 100,
+    progress: bool = False,
+) -> MultiSeedResult:
+    """Train one independent agent per seed, all at once on a vector environment (notebook 08a).
+
+    Args:
+        config: The settings of every agent, or one config per seed (a sweep). All must share
+            ``env_id`` and ``max_steps``. ``config.episodes`` is not used: the budget is
+            ``training_steps``.
+        seeds: One seed per agent; the number of seeds is the number of agents N.
+        training_steps: Training steps per agent (autoreset steps not counted).
+        eval_every: Evaluate the agents not yet solved every this many steps (<= 2,000 keeps the
+            issue's promise); None evaluates only at the end.
+        eval_episodes: Greedy episodes per evaluation; the solved criterion needs 100.
+        progress: Show a progress bar over training steps.
+
+    Returns:
+        A :class:`MultiSeedResult`; ``print`` it for the table.
+    """
+    seeds = _check_seeds(seeds)
+    n = len(seeds)
+    configs = _check_configs(config, n)
+    training_steps = check_int("training_steps", training_steps, minimum=1)
+    if eval_every is not None:
+        eval_every = check_int("eval_every", eval_every, minimum=1)
+    eval_episodes = check_int("eval_episodes", eval_episodes, minimum=1)
+    progress = check_flag("progress", progress)
+    first = configs[0]
+    spec = gym.spec(first.env_id) if first.env_id in gym.registry else None
+    limit = spec.max_episode_steps if spec is not None and spec.max_episode_steps else None
+    cap = first.max_steps if limit is None else min(first.max_steps, limit)
+    env = make_vector_env(first.env_id, n, max_episode_steps=cap)
+    threshold = _threshold_of(env)
+    if int(env.single_action_space.n) != 2:
+        raise ValueError(
+            f"the vectorized trainer supports two actions; {first.env_id} has {env.single_action_space.n}."
+        )
+
+    population = _Population(configs)
+    q = population.q
+    q_flat = q.reshape(-1)
+    cells_of = population.rows_for(np.arange(n))
+
+    # Per-agent hyperparameters as arrays; the schedules are applied to the members of each.
+    eps = np.array([c.epsilon for c in configs])
+    alpha = np.array([c.learning_rate for c in configs])
+    gamma = np.array([c.gamma for c in configs])
+    tie_random = population.tie_random
+    distinct = {id(c): c for c in configs}  # most runs share one config object
+    eps_of = {k: c.make_epsilon_schedule() for k, c in distinct.items()}
+    alpha_of = {k: c.make_learning_rate_schedule() for k, c in distinct.items()}
+    eps_groups = _schedule_groups([eps_of[id(c)] for c in configs])
+    alpha_groups = _schedule_groups([alpha_of[id(c)] for c in configs])
+    # Each agent's own stream of uniform numbers, read in order: agent i's k-th decision uses
+    # numbers 2k and 2k + 1 of default_rng(seeds[i]), as QLearningAgent.choose_action does.
+    generators = [np.random.default_rng(s) for s in seeds]
+    uniforms = np.stack([g.random(_BLOCK) for g in generators])
+    uniforms_flat = uniforms.reshape(-1)
+    read = np.arange(n) * _BLOCK  # flat position of each agent's next unread number
+    since_refill = 0
+
+    steps = np.zeros(n, dtype=np.int64)
+    total_return = np.zeros(n)  # summed over all episodes; an episode's return is a difference
+    logs: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+    steps_to_solve = np.full(n, np.nan)
+    evaluations = 0
+    evaluation_steps = 0
+    needs_reset = np.zeros(n, dtype=bool)
+    everyone = np.ones(n, dtype=bool)
+    bar = _bar(training_steps, progress)
+    start = time.perf_counter()
+    obs, _ = env.reset(seed=seeds[0])
+    cells = cells_of(obs)
+    vector_step = 0
+    try:
+        while True:
+            # An agent's steps never exceed the vector steps, so nobody can be out of budget
+            # before training_steps vector steps: skip the check until then.
+            if vector_step >= training_steps:
+                active = steps < training_steps
+                if not active.any():
+                    break
+            else:
+                active = everyone
+            # --- choose. An autoreset step ignores the action, so those agents draw nothing.
+            acts = ~needs_reset
+            u, v = uniforms_flat[read], uniforms_flat[read + 1]
+            read += 2 * acts
+            since_refill += 2
+            q0, q1 = q_flat[cells], q_flat[cells + 1]
+            # Explore when u < epsilon; then, or on a tie between the two actions, v picks the
+            # action: int(v * 2) is 1 exactly when v >= 0.5. Otherwise the better action.
+            coin = (u < eps) | ((q1 == q0) & tie_random)
+            action = np.where(coin, v >= 0.5, q1 > q0).astype(np.int64)
+
+            obs, reward, terminated, truncated, _ = env.step(action)
+            next_cells = cells_of(obs)
+
+            # --- learn, from real transitions of agents still within their budget.
+            learn = acts if active is everyone else acts & active
+            best_next = np.maximum(q_flat[next_cells], q_flat[next_cells + 1])
+            target = np.where(terminated, reward, reward + gamma * best_next)
+            cell = cells + action
+            old = q_flat[cell]
+            q_flat[cell] = np.where(learn, old + alpha * (target - old), old)
+            steps += learn
+            total_return += reward
+            vector_step += 1
+
+            # --- episode ends: log, then decay epsilon and alpha of the agents that finished.
+            done = terminated | truncated
+            if done.any():
+                finished = done if active is everyone else done & active
+                ended = np.flatnonzero(finished)
+                if len(ended):
+                    logs.append((ended, total_return[ended], steps[ended]))
+                    for schedule, members in eps_groups:
+                        mask = finished if members is None else finished & members
+                        eps = np.where(mask, schedule.apply(eps), eps)
+                    for schedule, members in alpha_groups:
+                        mask = finished if members is None else finished & members
+                        alpha = np.where(mask, schedule.apply(alpha), alpha)
+            needs_reset = done
+            cells = next_cells
+
+            if since_refill >= _BLOCK - 2:
+                _refill(uniforms, read, generators)
+                since_refill = 0
+            if bar is not None and vector_step % 500 == 0:
+                bar.update(int(steps.min()) - bar.n)
+            if eval_every is not None and vector_step % eval_every == 0:
+                todo = np.flatnonzero(~np.isfinite(steps_to_solve))
+                if len(todo):
+                    # Evaluation k resets with seeds[0] + EVALUATION_SEED_OFFSET + k: never a
+                    # training seed, and the same offset as run_experiment uses.
+                    seed = seeds[0] + EVALUATION_SEED_OFFSET + evaluations
+                    solved, _, env_steps = _evaluate(
+                        population, todo, first.env_id, eval_episodes, seed, threshold, early_exit=True
+                    )
+                    steps_to_solve[todo[solved]] = steps[todo[solved]]
+                    evaluations += 1
+                    evaluation_steps += env_steps
+        # The final evaluation, complete for every agent: the final greedy returns.
+        seed = seeds[0] + EVALUATION_SEED_OFFSET + evaluations
+        solved, final_returns, env_steps = _evaluate(
+            population, np.arange(n), first.env_id, eval_episodes, seed, threshold, early_exit=False
+        )
+        newly = solved & ~np.isfinite(steps_to_solve)
+        steps_to_solve[newly] = steps[newly]
+        evaluations += 1
+        evaluation_steps += env_steps
+    finally:
+        env.close()
+        if bar is not None:
+            bar.close()
+    wall = time.perf_counter() - start
+
+    returns_of, ends_of = _split_logs(logs, n)
+    return MultiSeedResult(
+        configs=tuple(configs),
+        seeds=tuple(seeds),
+        q_tables=tuple(population.table(i) for i in range(n)),
+        steps_to_solve=steps_to_solve,
+        training_steps=steps.copy(),
+        final_returns=final_returns,
+        episode_returns=returns_of,
+        episode_end_steps=ends_of,
+        evaluations=evaluations,
+        evaluation_steps=evaluation_steps,
+        eval_every=eval_every if eval_every is not None else training_steps,
+        threshold=threshold,
+        wall_time_s=wall,
+    )
+
+
+def evaluate_agents(result: MultiSeedResult, *, episodes: int = 100, seed: int) -> np.ndarray:
+    """Greedy returns of every agent of ``result``, ``episodes`` each, all at once (notebook 08a).
+
+    The ``N * episodes`` episodes run side by side on one vector environment reset with
+    ``seed``. Returns an array of shape ``(N, episodes)``.
+    """
+    if not isinstance(result, MultiSeedResult):
+        raise TypeError(f"result must be what train_agents returns, got {type(result).__name__}.")
+    episodes = check_int("episodes", episodes, minimum=1)
+    seed = check_seed("seed", seed)
+    population = _Population(result.configs)
+    for i, table in enumerate(result.q_tables):
+        start = int(population.offset[i])
+        population.q[start : start + table.size // 2] = table.reshape(-1, 2)
+    _, returns, _ = _evaluate(
+        population, np.arange(result.n_agents), result.configs[0].env_id, episodes, seed, result.threshold, False
+    )
+    return returns
+
+
+def _evaluate(
+    population: _Population,
+    agents: np.ndarray,
+    env_id: str,
+    episodes: int,
+    seed: int,
+    threshold: float,
+    early_exit: bool,
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """``episodes`` greedy episodes for each of ``agents``, on one vector env of their product.
+
+    With ``early_exit``, an agent stops being played once it cannot reach the threshold any
+    more: with a limit of L steps, a mean of at least ``threshold`` over E episodes allows the
+    episodes together to fall short of L by at most ``E * (L - threshold)`` steps.
+
+    Returns ``(solved per agent, returns (agents, episodes), environment steps taken)``; the
+    returns of an agent stopped early are incomplete.
+    """
+    m = len(agents)
+    env = make_vector_env(env_id, m * episodes)
+    limit = float(env.unwrapped.max_episode_steps)
+    owner = np.repeat(np.arange(m), episodes)
+    cells_of = population.rows_for(agents[owner])
+    tie_random = population.tie_random[agents[owner]]
+    ties = np.random.default_rng(seed)
+    q_flat = population.q.reshape(-1)
+    returns = np.zeros(m * episodes)
+    running = np.ones(m * episodes, dtype=bool)
+    shortfall = np.zeros(m)
+    allowed = episodes * (limit - threshold)
+    failed = np.zeros(m, dtype=bool)
+    env_steps = 0
+    try:
+        obs, _ = env.reset(seed=seed)
+        while running.any():
+            cells = cells_of(obs)
+            q0, q1 = q_flat[cells], q_flat[cells + 1]
+            action = q1 > q0
+            tie = (q1 == q0) & tie_random
+            if tie.any():
+                action[tie] = ties.random(int(tie.sum())) >= 0.5
+            obs, reward, terminated, truncated, _ = env.step(action.astype(np.int64))
+            env_steps += m * episodes
+            returns += reward * running
+            finished = (terminated | truncated) & running
+            if finished.any():
+                running &= ~finished
+                if early_exit:
+                    which = np.flatnonzero(finished)
+                    shortfall += np.bincount(owner[which], weights=limit - returns[which], minlength=m)
+                    failed = shortfall > allowed
+                    running &= ~failed[owner]
+    finally:
+        env.close()
+    returns = returns.reshape(m, episodes)
+    solved = ~failed & (returns.mean(axis=1) >= threshold)
+    return solved, returns, env_steps
+
+
+def _schedule_groups(schedules: list) -> list[tuple[object, np.ndarray | None]]:
+    """Agents grouped by schedule: ``(schedule, member mask or None for everyone)``; None skipped."""
+    members: dict[object, list[int]] = {}
+    for i, schedule in enumerate(schedules):
+        if schedule is not None:
+            members.setdefault(schedule, []).append(i)
+    if len(members) == 1 and len(next(iter(members.values()))) == len(schedules):
+        return [(next(iter(members)), None)]
+    groups = []
+    for schedule, who in members.items():
+        mask = np.zeros(len(schedules), dtype=bool)
+        mask[who] = True
+        groups.append((schedule, mask))
+    return groups
+
+
+def _refill(uniforms: np.ndarray, read: np.ndarray, generators: list[np.random.Generator]) -> None:
+    """Move each agent's unread numbers to the front of its block and draw the rest anew."""
+    block = uniforms.shape[1]
+    for i, generator in enumerate(generators):
+        used = int(read[i]) - i * block
+        if used:
+            uniforms[i, : block - used] = uniforms[i, used:]
+            uniforms[i, block - used :] = generator.random(used)
+        read[i] = i * block
+
+
+def _split_logs(logs, n: int) -> tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...]]:
+    """Per-agent episode returns and end steps from the log of (agents, total return, steps)."""
+    if not logs:
+        return tuple(np.zeros(0) for _ in range(n)), tuple(np.zeros(0, dtype=np.int64) for _ in range(n))
+    who = np.concatenate([w for w, _, _ in logs])
+    totals = np.concatenate([r for _, r, _ in logs])
+    ends = np.concatenate([e for _, _, e in logs])
+    order = np.argsort(who, kind="stable")  # stable: each agent's episodes stay in time order
+    who, totals, ends = who[order], totals[order], ends[order]
+    cuts = np.searchsorted(who, np.arange(1, n))
+    # The running total at each episode's end, minus the one at the previous end.
+    returns = [np.diff(t, prepend=0.0) for t in np.split(totals, cuts)]
+    return tuple(returns), tuple(np.split(ends, cuts))
+
+
+def _check_seeds(seeds: Sequence[int]) -> list[int]:
+    if isinstance(seeds, numbers.Integral):
+        raise TypeError(
+            f"seeds must be a list with one seed per agent, e.g. range({seeds}) for {seeds} agents; got the "
+            f"single number {seeds}."
+        )
+    try:
+        values = list(seeds)
+    except TypeError:
+        raise TypeError(f"seeds must be a list of whole numbers, one per agent; got {seeds!r}.") from None
+    if len(values) < 1:
+        raise ValueError("seeds is empty: give at least one seed (one agent), e.g. seeds=range(100).")
+    checked = [check_seed(f"seeds[{i}]", s) for i, s in enumerate(values)]
+    if len(set(checked)) != len(checked):
+        repeated = sorted({s for s in checked if checked.count(s) > 1})
+        raise ValueError(f"each agent needs its own seed, but {repeated} appear more than once in seeds.")
+    return checked
+
+
+def _check_configs(config, n: int) -> list[QLearningConfig]:
+    if isinstance(config, QLearningConfig):
+        return [config] * n
+    if not isinstance(config, Sequence) or not all(isinstance(c, QLearningConfig) for c in config):
+        raise TypeError(
+            "config must be a QLearningConfig (e.g. get_preset('tuned')) or a list of them, one per seed; "
+            f"got {type(config).__name__}."
+        )
+    configs = list(config)
+    if len(configs) != n:
+        raise ValueError(f"there are {len(configs)} configs but {n} seeds; give one config per seed, or a single one.")
+    for c in configs[1:]:
+        if c.env_id != configs[0].env_id or c.max_steps != configs[0].max_steps:
+            raise ValueError(
+                "agents trained together share one vector environment, so all configs need the same env_id "
+                f"and max_steps; got {configs[0].env_id!r}/{configs[0].max_steps} and {c.env_id!r}/{c.max_steps}."
+            )
+    return configs
+
+
+def _threshold_of(env: gym.vector.VectorEnv) -> float:
+    spec = getattr(env.unwrapped, "spec", None)
+    value = getattr(spec, "reward_threshold", None)
+    return float(value) if value is not None else math.nan
+
+
+def _bar(total: int, enabled: bool):
+    if not enabled:
+        return None
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, desc="training (steps per agent)", unit="step", leave=False)
