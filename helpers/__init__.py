@@ -45,6 +45,14 @@ from helpers.plotting import (
 )
 from helpers.rendering import Episode, animate_episode, episode_gif, record_episode
 from helpers.schedules import ExponentialDecay, LinearDecay, SourceDecay, schedule_values
+from helpers.statistics import (
+    SeedStatistics,
+    bootstrap_interval,
+    interquartile_mean,
+    seed_statistics,
+    wilson_interval,
+)
+from helpers.sweeps import METRICS, SweepResult, sweep
 from helpers.training import (
     EVALUATION_SEED_OFFSET,
     SOLVED_WINDOW,
@@ -56,12 +64,14 @@ from helpers.training import (
     run_experiment,
     train,
 )
+from helpers.vectorized import MultiSeedResult, evaluate_agents, make_vector_env, train_agents
 from helpers.widgets import EpisodePlayer, QTableExplorer, TrainingExplorer
 
 __version__ = "1.0.0"
 
 __all__ = [
     "EVALUATION_SEED_OFFSET",
+    "METRICS",
     "OKABE_ITO",
     "PRESETS",
     "SOLVED_WINDOW",
@@ -75,14 +85,18 @@ __all__ = [
     "ExerciseIncomplete",
     "ExponentialDecay",
     "LinearDecay",
+    "MultiSeedResult",
     "QLearningAgent",
     "QLearningConfig",
     "QTableExplorer",
     "RunResult",
+    "SeedStatistics",
     "SourceDecay",
+    "SweepResult",
     "TrainingExplorer",
     "TrainingResult",
     "animate_episode",
+    "bootstrap_interval",
     "check_choose_action",
     "check_decay_epsilon",
     "check_discretize_state",
@@ -96,10 +110,13 @@ __all__ = [
     "discretize_state",
     "episode_gif",
     "evaluate",
+    "evaluate_agents",
     "get_preset",
+    "interquartile_mean",
     "load_agent",
     "load_agent_info",
     "make_env",
+    "make_vector_env",
     "moving_average",
     "plot_epsilon",
     "plot_learning_curve",
@@ -111,5 +128,9 @@ __all__ = [
     "save_agent",
     "schedule_values",
     "seed_band",
+    "seed_statistics",
+    "sweep",
     "train",
+    "train_agents",
+    "wilson_interval",
 ]

@@ -308,6 +308,12 @@ def train_agents(
     seeds = _check_seeds(seeds)
     n = len(seeds)
     configs = _check_configs(config, n)
+    pairs = [(id(c), s) for c, s in zip(configs, seeds, strict=True)]
+    if len(set(pairs)) != n:
+        repeated = sorted({s for p, s in zip(pairs, seeds, strict=True) if pairs.count(p) > 1})
+        raise ValueError(
+            f"seeds {repeated} appear more than once for the same settings; each agent needs its own seed."
+        )
     training_steps = check_int("training_steps", training_steps, minimum=1)
     if eval_every is not None:
         eval_every = check_int("eval_every", eval_every, minimum=1)
@@ -594,11 +600,7 @@ def _check_seeds(seeds: Sequence[int]) -> list[int]:
         raise TypeError(f"seeds must be a list of whole numbers, one per agent; got {seeds!r}.") from None
     if len(values) < 1:
         raise ValueError("seeds is empty: give at least one seed (one agent), e.g. seeds=range(100).")
-    checked = [check_seed(f"seeds[{i}]", s) for i, s in enumerate(values)]
-    if len(set(checked)) != len(checked):
-        repeated = sorted({s for s in checked if checked.count(s) > 1})
-        raise ValueError(f"each agent needs its own seed, but {repeated} appear more than once in seeds.")
-    return checked
+    return [check_seed(f"seeds[{i}]", s) for i, s in enumerate(values)]
 
 
 def _check_configs(config, n: int) -> list[QLearningConfig]:
@@ -612,6 +614,7 @@ def _check_configs(config, n: int) -> list[QLearningConfig]:
     configs = list(config)
     if len(configs) != n:
         raise ValueError(f"there are {len(configs)} configs but {n} seeds; give one config per seed, or a single one.")
+
     for c in configs[1:]:
         if c.env_id != configs[0].env_id or c.max_steps != configs[0].max_steps:
             raise ValueError(

@@ -1,0 +1,251 @@
+"""Parameter sweeps: every combination of a grid of settings, over many seeds (notebook 08a).
+
+:func:`sweep` trains ``len(seeds)`` agents for every cell of the grid, all cells in one batch on
+one vector environment, and summarises each cell with :func:`helpers.seed_statistics`::
+
+    result = sweep(get_preset("tuned"), {"learning_rate": [0.1, 0.5, 1.0], "gamma": [0.9, 0.99]},
+                   seeds=range(20))
+    print(result)                                   # one row per cell
+    result.plot_heatmap("learning_rate", "gamma")   # solve rate over two of the settings
+
+A grid value is either a value of that :class:`~helpers.QLearningConfig` field, or, to change
+several fields together (an epsilon schedule and its rate), a dict of field changes under any
+name you choose: ``{"schedule": [{"epsilon_schedule": "linear", "epsilon_decay_episodes": 50}, ...]}``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from helpers.config import QLearningConfig
+from helpers.statistics import SeedStatistics, seed_statistics
+from helpers.vectorized import MultiSeedResult, _check_seeds, train_agents
+
+__all__ = ["METRICS", "SweepResult", "sweep"]
+
+#: What a heatmap can show, with its label: each is a property of :class:`SeedStatistics`.
+METRICS = {
+    "solve_rate": "fraction of seeds solved",
+    "median_steps": "median training steps to solve",
+    "final_iqm": "IQM of the final greedy return",
+    "final_mean": "mean final greedy return",
+}
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """A grid of settings, each over the same seeds, with its statistics (notebook 08a).
+
+    Attributes:
+        grid: The grid as given: a name and its list of values per setting.
+        cells: The choice of each cell, ``{name: value}``, in grid order (last name fastest).
+        configs: The config of each cell.
+        statistics: The :class:`SeedStatistics` of each cell.
+        run: The whole batch; agents ``i * seeds .. (i + 1) * seeds - 1`` belong to cell ``i``.
+    """
+
+    grid: dict[str, list[Any]]
+    cells: tuple[dict[str, Any], ...]
+    configs: tuple[QLearningConfig, ...]
+    statistics: tuple[SeedStatistics, ...]
+    run: MultiSeedResult
+
+    @property
+    def seeds_per_cell(self) -> int:
+        """Seeds (agents) in each cell."""
+        return self.run.n_agents // len(self.cells)
+
+    def metric(self, name: str) -> np.ndarray:
+        """One number per cell: ``"solve_rate"``, ``"median_steps"``, ``"final_iqm"`` or ``"final_mean"``."""
+        if name not in METRICS:
+            raise ValueError(f"unknown metric {name!r}; choose one of {', '.join(METRICS)}.")
+        return np.array([getattr(s, name) for s in self.statistics], dtype=np.float64)
+
+    def best(self) -> dict[str, Any]:
+        """The cell that solved on most seeds, the fewest median steps breaking ties."""
+        order = sorted(
+            range(len(self.cells)), key=lambda i: (-self.statistics[i].solved, self.statistics[i].median_steps)
+        )
+        return self.cells[order[0]]
+
+    def table(self) -> str:
+        """One row per cell: its settings, seeds solved (with the Wilson interval), steps, IQM."""
+        names = list(self.grid)
+        header = [*names, "solved", "95% interval", "median steps", "final IQM"]
+        rows = []
+        budget = int(self.run.training_steps.max())
+        for cell, s in zip(self.cells, self.statistics, strict=True):
+            low, high = s.solve_rate_interval
+            steps = f"{s.median_steps:,.0f}" if math.isfinite(s.median_steps) else f"> {budget:,}"
+            rows.append(
+                [
+                    *(_label(cell[n]) for n in names),
+                    f"{s.solved}/{s.runs}",
+                    f"{low:.0%}-{high:.0%}",
+                    steps,
+                    f"{s.final_iqm:.1f}",
+                ]
+            )
+        widths = [max(len(str(r[i])) for r in [header, *rows]) for i in range(len(header))]
+        lines = ["  ".join(str(v).rjust(w) for v, w in zip(r, widths, strict=True)) for r in [header, *rows]]
+        return "\n".join(lines)
+
+    def __str__(self) -> str:
+        run = self.run
+        head = (
+            f"{len(self.cells)} settings x {self.seeds_per_cell} seeds, {int(run.training_steps.max()):,} training "
+            f"steps each, {run.wall_time_s:.1f} s"
+        )
+        return f"{head}\n{self.table()}"
+
+    def plot_heatmap(self, x: str, y: str, metric: str = "solve_rate", *, title: str | None = None) -> Figure:
+        """The metric over two settings of the grid; one panel per value of the other settings.
+
+        Args:
+            x: Grid setting along the horizontal axis.
+            y: Grid setting along the vertical axis.
+            metric: One of :data:`METRICS`.
+            title: Figure title (default: the metric's label).
+        """
+        for name in (x, y):
+            if name not in self.grid:
+                raise ValueError(f"{name!r} is not a setting of this sweep; its settings are {', '.join(self.grid)}.")
+        if x == y:
+            raise ValueError("x and y must be two different settings of the sweep.")
+        values = self.metric(metric)
+        others = [n for n in self.grid if n not in (x, y)]
+        panels = list(itertools.product(*(range(len(self.grid[n])) for n in others))) or [()]
+        fig = Figure(figsize=(4.2 * len(panels) + 1, 3.8), layout="constrained")
+        axes = fig.subplots(1, len(panels), squeeze=False)[0]
+        # cividis: a sequential colour map that reads the same under colour blindness.
+        finite = values[np.isfinite(values)]
+        if metric == "solve_rate" or len(finite) == 0:
+            low, high = 0.0, 1.0
+        else:
+            low, high = float(finite.min()), float(finite.max())
+            high = high if high > low else low + 1.0
+        image = None
+        for ax, panel in zip(axes, panels, strict=True):
+            fixed = dict(zip(others, panel, strict=True))
+            grid = np.full((len(self.grid[y]), len(self.grid[x])), np.nan)
+            for i, cell in enumerate(self.cells):
+                position = {n: self.grid[n].index(cell[n]) for n in self.grid}
+                if all(position[n] == k for n, k in fixed.items()):
+                    grid[position[y], position[x]] = values[i]
+            # A median of "never" (inf) is left blank and labelled in words.
+            image = ax.imshow(np.where(np.isfinite(grid), grid, np.nan), cmap="cividis", vmin=low, vmax=high, origin="lower", aspect="auto")
+            for (r, c), v in np.ndenumerate(grid):
+                text = _cell_text(v, metric)
+                colour = "black" if np.isfinite(v) and v > low + 0.6 * (high - low) else "white"
+                ax.text(c, r, text, ha="center", va="center", color=colour, fontsize=9)
+            ax.set_xticks(range(len(self.grid[x])), [_label(v) for v in self.grid[x]], rotation=20)
+            ax.set_yticks(range(len(self.grid[y])), [_label(v) for v in self.grid[y]])
+            ax.set_xlabel(x)
+            ax.set_ylabel(y)
+            ax.set_title(", ".join(f"{n} = {_label(self.grid[n][k])}" for n, k in fixed.items()) or METRICS[metric])
+        fig.colorbar(image, ax=list(axes), label=METRICS[metric])
+        fig.suptitle(title or f"{METRICS[metric]}, {self.seeds_per_cell} seeds per cell")
+        return fig
+
+
+def _label(value: Any) -> str:
+    if isinstance(value, dict):
+        return ", ".join(f"{k}={_label(v)}" for k, v in value.items())
+    if isinstance(value, tuple):
+        return "x".join(_label(v) for v in value)
+    if isinstance(value, float):
+        return f"{value:g}"
+    return str(value)
+
+
+def _cell_text(value: float, metric: str) -> str:
+    if not np.isfinite(value):
+        return "never" if metric == "median_steps" else "-"
+    if metric == "solve_rate":
+        return f"{value:.0%}"
+    if metric == "median_steps":
+        return f"{value / 1000:.1f}k"
+    return f"{value:.0f}"
+
+
+def sweep(
+    base: QLearningConfig,
+    grid: Mapping[str, Sequence[Any]],
+    seeds: Sequence[int],
+    *,
+    training_steps: int = 100_000,
+    eval_every: int = 2_000,
+    eval_episodes: int = 100,
+    progress: bool = False,
+) -> SweepResult:
+    """Train ``len(seeds)`` agents for every combination of ``grid`` (notebook 08a).
+
+    Args:
+        base: The settings the grid changes.
+        grid: Setting name -> list of values (see the module docstring). Every cell uses the
+            same seeds, so cells are compared on equal terms.
+        seeds: The seeds of each cell; 20 or more give a usable interval.
+        training_steps: Training budget per agent.
+        eval_every: Evaluate unsolved agents every this many steps.
+        eval_episodes: Greedy episodes per evaluation.
+        progress: Show a progress bar.
+    """
+    if not isinstance(base, QLearningConfig):
+        raise TypeError(f"base must be a QLearningConfig (e.g. get_preset('tuned')), got {type(base).__name__}.")
+    if not isinstance(grid, Mapping):
+        raise TypeError(f"grid must be a dict such as {{'learning_rate': [0.1, 0.5]}}, got {type(grid).__name__}.")
+    if len(grid) == 0:
+        raise ValueError(
+            "the grid is empty: give at least one setting with its values, e.g. {'learning_rate': [0.1, 0.5]}."
+        )
+    fields = {f.name for f in dataclasses.fields(QLearningConfig)}
+    choices: dict[str, list[Any]] = {}
+    for name, values in grid.items():
+        if isinstance(values, str | bytes) or not isinstance(values, Sequence):
+            raise TypeError(f"grid[{name!r}] must be a list of values, got {values!r}.")
+        values = list(values)
+        if not values:
+            raise ValueError(f"grid[{name!r}] is an empty list: give at least one value to try.")
+        if name not in fields and not all(isinstance(v, dict) for v in values):
+            raise ValueError(
+                f"{name!r} is not a QLearningConfig setting; use one of {', '.join(sorted(fields))}, or give "
+                "dicts of settings to change together under a name of your choice."
+            )
+        choices[name] = values
+    seeds = _check_seeds(seeds)
+    cells, configs = [], []
+    for combination in itertools.product(*choices.values()):
+        cell = dict(zip(choices, combination, strict=True))
+        changes: dict[str, Any] = {}
+        for name, value in cell.items():
+            changes.update(value if isinstance(value, dict) else {name: value})
+        try:
+            configs.append(base.replace(**changes))
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"the grid cell {_label(cell)} is not a valid setting: {exc}") from None
+        cells.append(cell)
+    run = train_agents(
+        [c for c in configs for _ in seeds],
+        seeds * len(configs),
+        training_steps=training_steps,
+        eval_every=eval_every,
+        eval_episodes=eval_episodes,
+        progress=progress,
+    )
+    n = len(seeds)
+    budget = int(run.training_steps.max())
+    statistics = tuple(
+        seed_statistics(
+            run.steps_to_solve[i * n : (i + 1) * n], run.final_mean_returns[i * n : (i + 1) * n], budget=budget
+        )
+        for i in range(len(configs))
+    )
+    return SweepResult(choices, tuple(cells), tuple(configs), statistics, run)

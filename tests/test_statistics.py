@@ -1,0 +1,80 @@
+"""Statistics over seeds: known answers for the Wilson interval, the IQM and the bootstrap."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from helpers import SeedStatistics, bootstrap_interval, interquartile_mean, seed_statistics, wilson_interval
+
+
+def test_wilson_known_answer():
+    # p = 0.98, z = 1.95996: centre (0.98 + z^2/200) / (1 + z^2/100) = 0.96224, half-width 0.03225.
+    low, high = wilson_interval(98, 100)
+    assert low == pytest.approx(0.92999, abs=1e-5)
+    assert high == pytest.approx(0.99449, abs=1e-5)
+
+
+@pytest.mark.parametrize(("k", "n"), [(0, 10), (10, 10), (3, 7), (50, 100), (97, 100), (1, 1)])
+def test_wilson_matches_scipy(k, n):
+    expected = stats.binomtest(k, n).proportion_ci(confidence_level=0.95, method="wilson")
+    low, high = wilson_interval(k, n)
+    assert low == pytest.approx(expected.low, abs=1e-12)
+    assert high == pytest.approx(expected.high, abs=1e-12)
+    assert 0.0 <= low <= k / n <= high <= 1.0
+
+
+def test_wilson_rejects_bad_counts():
+    with pytest.raises(ValueError, match=r"successes \(5\) cannot exceed trials \(4\)"):
+        wilson_interval(5, 4)
+    with pytest.raises(ValueError, match="trials"):
+        wilson_interval(0, 0)
+
+
+def test_interquartile_mean_known_answer():
+    # The middle half of 1..8 is 3, 4, 5, 6.
+    assert interquartile_mean(np.arange(1, 9)) == pytest.approx(4.5)
+    # One failed seed moves the mean a lot and the IQM not at all.
+    values = np.array([500.0] * 9 + [20.0])
+    assert values.mean() == pytest.approx(452.0)
+    assert interquartile_mean(values) == pytest.approx(500.0)
+
+
+def test_bootstrap_interval_brackets_the_mean_and_is_seeded():
+    data = np.random.default_rng(0).normal(100.0, 10.0, size=200)
+    low, high = bootstrap_interval(data, seed=1)
+    assert low < data.mean() < high
+    # The normal-theory interval has about the same width: 2 * 1.96 * 10 / sqrt(200) = 2.77.
+    assert 2.2 < high - low < 3.4
+    assert bootstrap_interval(data, seed=1) == (low, high)
+    assert bootstrap_interval(data, seed=2) != (low, high)
+
+
+def test_bootstrap_degenerate_cases():
+    assert bootstrap_interval([500.0] * 20, seed=0) == (500.0, 500.0)
+    low, high = bootstrap_interval([3.0], seed=0)
+    assert math.isnan(low) and math.isnan(high)
+    with pytest.raises(ValueError, match="finite values"):
+        bootstrap_interval([1.0, math.nan], seed=0)
+
+
+def test_seed_statistics_counts_unsolved_runs_as_beyond_the_budget():
+    steps = [2000, 4000, 6000, math.nan]
+    finals = [500.0, 490.0, 480.0, 100.0]
+    s = seed_statistics(steps, finals, budget=10_000)
+    assert isinstance(s, SeedStatistics)
+    assert (s.runs, s.solved, s.solve_rate) == (4, 3, 0.75)
+    # Quartiles of (2000, 4000, 6000, beyond): 3500, 5000, and one that lands between a
+    # solved run and the unsolved one, reported as beyond the budget.
+    assert s.steps_quartiles[:2] == (3500.0, 5000.0)
+    assert s.steps_quartiles[2] == math.inf
+    assert s.final_mean == pytest.approx(392.5)
+    assert s.final_iqm == pytest.approx(485.0)
+    text = str(s)
+    assert "3/4" in text and "> 10,000" in text and "Wilson" in text and "bootstrap" in text
+
+
+def test_seed_statistics_needs_matching_lengths():
+    with pytest.raises(ValueError, match="one value per run, got 2 and 3"):
+        seed_statistics([1, 2], [1, 2, 3], budget=10)

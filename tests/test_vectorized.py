@@ -1,0 +1,205 @@
+"""The vectorized trainer: same algorithm as train(), autoreset handled, steps to solve, bad input."""
+
+import math
+
+import numpy as np
+import pytest
+
+from helpers import (
+    MultiSeedResult,
+    evaluate,
+    evaluate_agents,
+    get_preset,
+    make_env,
+    make_vector_env,
+    train,
+    train_agents,
+)
+from helpers.vectorized import _evaluate, _Population
+
+
+def single_agent_run(config, seed, episodes):
+    env = make_env(config.env_id)
+    agent = config.make_agent(np.random.default_rng(seed))
+    result = train(env, agent, episodes=episodes, seed=seed, max_steps=config.max_steps)
+    return agent, result
+
+
+@pytest.mark.parametrize("preset", ["tuned", "source"])
+@pytest.mark.parametrize("seed", [0, 7])
+def test_one_vector_agent_reproduces_train_exactly(preset, seed):
+    # The source preset caps episodes at 200 steps (truncation by the trainer's cap) and breaks
+    # ties by np.argmax; the tuned one uses CartPole-v1's own 500-step limit and random ties.
+    config = get_preset(preset)
+    agent, single = single_agent_run(config, seed, episodes=80)
+    batch = train_agents(config, [seed], training_steps=single.total_steps, eval_every=None)
+    assert batch.training_steps[0] == single.total_steps
+    np.testing.assert_array_equal(batch.episode_returns[0], single.returns)
+    np.testing.assert_array_equal(batch.episode_end_steps[0], np.cumsum(single.lengths))
+    np.testing.assert_array_equal(batch.q_tables[0], agent.q_table)
+
+
+def test_one_vector_agent_reproduces_train_with_a_linear_schedule():
+    config = get_preset("tuned").replace(epsilon_schedule="linear", epsilon_decay_episodes=40, epsilon_min=0.02)
+    agent, single = single_agent_run(config, 3, episodes=60)
+    batch = train_agents(config, [3], training_steps=single.total_steps, eval_every=None)
+    np.testing.assert_array_equal(batch.q_tables[0], agent.q_table)
+
+
+def test_never_learns_from_the_autoreset_step():
+    # With gamma = 0 every real transition has target 1 (CartPole pays 1 per step, also on the
+    # last one), so with alpha = 0.5 a visited Q-value is 1 - 0.5**k. Learning from the reset
+    # step (reward 0) would pull one towards 0 and leave a value of another form.
+    config = get_preset("tuned").replace(gamma=0.0, learning_rate=0.5, learning_rate_decay=1.0, learning_rate_min=0.5)
+    result = train_agents(config, range(20), training_steps=3000, eval_every=None, eval_episodes=1)
+    values = np.concatenate([q.reshape(-1) for q in result.q_tables])
+    visited = values[values != 0]
+    assert len(visited) > 100
+    # Every value 1 - 0.5**k reachable, by the same floating-point update the trainer makes.
+    reachable, v = [], 0.0
+    for _ in range(80):
+        v = v + 0.5 * (1.0 - v)
+        reachable.append(v)
+    assert np.isin(visited, reachable).all(), visited[~np.isin(visited, reachable)][:5]
+
+
+def test_training_steps_exclude_autoreset_steps_and_evaluation():
+    result = train_agents(get_preset("tuned"), range(8), training_steps=5000, eval_every=1000, eval_episodes=10)
+    assert (result.training_steps == 5000).all()
+    for returns, ends in zip(result.episode_returns, result.episode_end_steps, strict=True):
+        # CartPole pays 1 per step: an episode's return is its length, and the lengths of the
+        # finished episodes add up to the step at which the last one ended.
+        assert ends[-1] <= 5000
+        assert returns.sum() == ends[-1]
+    assert result.evaluations >= 5
+    assert result.evaluation_steps > 0
+
+
+def test_same_seeds_same_result_and_other_seeds_differ():
+    config = get_preset("tuned")
+    a = train_agents(config, [1, 2, 3], training_steps=4000, eval_every=2000, eval_episodes=10)
+    b = train_agents(config, [1, 2, 3], training_steps=4000, eval_every=2000, eval_episodes=10)
+    c = train_agents(config, [4, 5, 6], training_steps=4000, eval_every=2000, eval_episodes=10)
+    for qa, qb in zip(a.q_tables, b.q_tables, strict=True):
+        np.testing.assert_array_equal(qa, qb)
+    np.testing.assert_array_equal(a.final_returns, b.final_returns)
+    assert not all(np.array_equal(qa, qc) for qa, qc in zip(a.q_tables, c.q_tables, strict=True))
+
+
+def test_each_agent_has_its_own_table_and_settings():
+    # Two settings side by side in one batch: the table sizes follow each agent's bins.
+    small = get_preset("tuned")
+    large = small.replace(bins=(1, 1, 8, 12))
+    result = train_agents([small, large, small], [0, 0, 1], training_steps=2000, eval_every=None, eval_episodes=5)
+    assert [q.shape for q in result.q_tables] == [(1, 1, 6, 8, 2), (1, 1, 8, 12, 2), (1, 1, 6, 8, 2)]
+    assert all(np.abs(q).sum() > 0 for q in result.q_tables)
+
+
+def test_steps_to_solve_are_at_evaluations_and_within_budget():
+    result = train_agents(get_preset("tuned"), range(10), training_steps=20_000, eval_every=2000)
+    solved = result.solved
+    assert solved.sum() >= 5
+    assert (result.steps_to_solve[solved] <= 20_000).all()
+    # Evaluations happen every 2,000 vector steps; an agent's own steps lag behind by the
+    # autoreset steps (one per finished episode), never ahead.
+    steps = result.steps_to_solve[solved]
+    assert (steps % 2000 == 0).sum() + ((2000 - steps % 2000) < 500).sum() == solved.sum()
+    # A solved agent met the criterion: check it independently on fresh seeds.
+    best = int(np.flatnonzero(solved & (result.final_mean_returns >= 490))[0])
+    env = make_env()
+    assert evaluate(env, result.agent(best), episodes=100, seed=555_000).mean_return >= 450
+
+
+def test_early_exit_never_changes_the_verdict():
+    result = train_agents(get_preset("tuned"), range(30), training_steps=6000, eval_every=None)
+    population = _Population(result.configs)
+    for i, table in enumerate(result.q_tables):
+        population.q[population.offset[i] : population.offset[i] + table.size // 2] = table.reshape(-1, 2)
+    agents = np.arange(30)
+    fast, _, fast_steps = _evaluate(population, agents, "CartPole-v1", 100, 42, 475.0, early_exit=True)
+    full, returns, full_steps = _evaluate(population, agents, "CartPole-v1", 100, 42, 475.0, early_exit=False)
+    np.testing.assert_array_equal(fast, full)
+    np.testing.assert_array_equal(full, returns.mean(axis=1) >= 475)
+    assert 0 < fast.sum() < 30  # both verdicts occur, so the comparison means something
+    assert fast_steps <= full_steps
+
+
+def test_evaluate_agents_matches_single_agent_evaluation():
+    result = train_agents(get_preset("tuned"), range(6), training_steps=8000, eval_every=None, eval_episodes=10)
+    returns = evaluate_agents(result, episodes=100, seed=9)
+    assert returns.shape == (6, 100)
+    env = make_env()
+    for i in range(6):
+        single = evaluate(env, result.agent(i), episodes=100, seed=10_000).mean_return
+        # Different start states, same policy: the means agree within the episodes' spread.
+        assert abs(returns[i].mean() - single) <= 60, (i, returns[i].mean(), single)
+
+
+def test_tuned_preset_solves_98_of_100_seeds_within_100k_steps():
+    result = train_agents(get_preset("tuned"), range(100), training_steps=100_000, eval_every=2000)
+    stats = result.statistics()
+    assert stats.solved >= 98, str(result)
+    assert stats.median_steps <= 10_000, str(result)
+
+
+def test_result_prints_a_table_and_gives_curves():
+    result = train_agents(get_preset("tuned"), range(4), training_steps=6000, eval_every=2000, eval_episodes=20)
+    text = str(result)
+    assert "4 agents" in text and "solved" in text and "IQM" in text and "Wilson" in text
+    ends, curves = result.curves()
+    assert curves.shape == (4, 3)
+    np.testing.assert_array_equal(ends, [2000, 4000, 6000])
+    # The first window's value is the mean return of the episodes that ended in it.
+    returns, stops = result.episode_returns[0], result.episode_end_steps[0]
+    assert curves[0, 0] == pytest.approx(returns[stops <= 2000].mean())
+
+
+def test_the_result_is_a_multi_seed_result():
+    result = train_agents(get_preset("tuned"), [0], training_steps=500, eval_every=None, eval_episodes=3)
+    assert isinstance(result, MultiSeedResult)
+    assert result.final_returns.shape == (1, 3)
+    assert math.isfinite(result.wall_time_s)
+
+
+def test_make_vector_env_gives_gymnasiums_numpy_cartpole():
+    env = make_vector_env("CartPole-v1", 5)
+    obs, _ = env.reset(seed=0)
+    assert obs.shape == (5, 4) and env.metadata["autoreset_mode"].name == "NEXT_STEP"
+    env.close()
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "words"),
+    [
+        ({"seeds": []}, "seeds is empty"),
+        ({"seeds": 100}, "range(100)"),
+        ({"seeds": [0, -1]}, "seeds[1]"),
+        ({"seeds": [0, 1, 1]}, "more than once"),
+        ({"seeds": "abc"}, "seeds[0]"),
+        ({"training_steps": 0}, "training_steps"),
+        ({"eval_every": 0}, "eval_every"),
+        ({"eval_episodes": 0}, "eval_episodes"),
+    ],
+)
+def test_bad_input_gets_a_plain_message(kwargs, words):
+    arguments = {"config": get_preset("tuned"), "seeds": [0, 1, 2], **kwargs}
+    with pytest.raises((TypeError, ValueError)) as info:
+        train_agents(**arguments)
+    assert words in str(info.value)
+
+
+def test_configs_and_seeds_must_match():
+    tuned = get_preset("tuned")
+    with pytest.raises(ValueError, match="3 configs but 2 seeds"):
+        train_agents([tuned] * 3, [0, 1])
+    with pytest.raises(ValueError, match="same env_id and max_steps"):
+        train_agents([tuned, tuned.replace(max_steps=200)], [0, 1])
+    with pytest.raises(TypeError, match="QLearningConfig"):
+        train_agents("tuned", [0])
+
+
+def test_environment_without_a_vector_version_is_refused_plainly():
+    with pytest.raises(ValueError, match=r"no vectorized version.*CartPole-v1"):
+        make_vector_env("MountainCar-v0", 4)
+    with pytest.raises(ValueError, match="num_envs"):
+        make_vector_env("CartPole-v1", 0)
