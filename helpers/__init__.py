@@ -28,6 +28,7 @@ from helpers.checks import (
     check_next_state_probabilities,
     check_train_agent,
     check_update_q_value,
+    check_wilson_interval,
 )
 from helpers.config import PRESETS, QLearningConfig, get_preset
 from helpers.discretization import SOURCE_HIGH, SOURCE_LOW, Discretizer, create_bins, discretize_state
@@ -40,6 +41,8 @@ from helpers.plotting import (
     plot_learning_curve,
     plot_learning_curves,
     plot_policy_value,
+    plot_seed_curves,
+    plot_solve_fraction,
     plot_state_occupancy,
     seed_band,
 )
@@ -106,6 +109,7 @@ __all__ = [
     "check_next_state_probabilities",
     "check_train_agent",
     "check_update_q_value",
+    "check_wilson_interval",
     "create_bins",
     "discretize_state",
     "episode_gif",
@@ -122,6 +126,8 @@ __all__ = [
     "plot_learning_curve",
     "plot_learning_curves",
     "plot_policy_value",
+    "plot_seed_curves",
+    "plot_solve_fraction",
     "plot_state_occupancy",
     "record_episode",
     "run_experiment",

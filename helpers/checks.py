@@ -1,4 +1,4 @@
-"""Self-checks for the exercises (notebooks 00 to 06).
+"""Self-checks for the exercises (notebooks 00 to 06 and 08a).
 
 Each exercise cell defines a function; the cell after it calls the matching check, for example
 ``check_discretize_state(discretize_state)``. A check:
@@ -28,6 +28,7 @@ from gymnasium import spaces
 from helpers.discretization import create_bins, discretize_state
 from helpers.plotting import moving_average
 from helpers.schedules import ExponentialDecay
+from helpers.statistics import wilson_interval
 
 __all__ = [
     "ExerciseIncomplete",
@@ -40,6 +41,7 @@ __all__ = [
     "check_next_state_probabilities",
     "check_train_agent",
     "check_update_q_value",
+    "check_wilson_interval",
 ]
 
 _HELPERS_DIR = str(Path(__file__).resolve().parent)
@@ -618,3 +620,38 @@ def check_moving_average(moving_average_fn: Callable[[Any, int], Any]) -> None:
                 f"expected {np.round(expected[:3], 4).tolist()}."
             )
     _ok(f"{name} is correct ({len(cases)} cases).")
+
+
+# ----------------------------------------------------------------------------- notebook 08a
+def check_wilson_interval(wilson_fn: Callable[[int, int], Any]) -> None:
+    """Check ``wilson(successes, trials) -> (low, high)``, the Wilson 95% interval (notebook 08a).
+
+    A z of 1.96 or of the exact 1.959964 both pass (they differ in the fifth decimal).
+    """
+    name = "wilson"
+    _check_callable(name, wilson_fn)
+    cases = [(98, 100), (3, 7), (50, 100), (0, 10), (10, 10), (1, 1), (17, 20)]
+    for k, n in cases:
+        got = _call(name, wilson_fn, k, n)
+        try:
+            low, high = (float(v) for v in got)
+        except (TypeError, ValueError):
+            raise ExerciseIncomplete(f"{name}({k}, {n}) must return two numbers (low, high), got {got!r}.") from None
+        want_low, want_high = wilson_interval(k, n)
+        if abs(low - want_low) <= 1e-3 and abs(high - want_high) <= 1e-3:
+            continue
+        p = k / n
+        half = 1.96 * math.sqrt(p * (1 - p) / n)
+        hint = ""
+        if abs(low - (p - half)) <= 1e-3 and abs(high - (p + half)) <= 1e-3:
+            hint = (
+                " That is the normal-approximation interval p +- 1.96 sqrt(p(1-p)/n), which has zero width at"
+                " 0/n and n/n; the Wilson interval adds z^2/(2n) to the centre and z^2/(4n^2) under the root."
+            )
+        elif abs(low - want_high) <= 1e-3 and abs(high - want_low) <= 1e-3:
+            hint = " The two ends are swapped: return (low, high)."
+        raise ExerciseIncomplete(
+            f"for {k} successes in {n} trials, {name} returned ({low:.4f}, {high:.4f}); expected "
+            f"({want_low:.4f}, {want_high:.4f}).{hint}"
+        )
+    _ok(f"{name} is correct ({len(cases)} cases, 0/n and n/n included).")

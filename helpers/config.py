@@ -208,8 +208,12 @@ class QLearningConfig:
 #: The source document's settings, exactly (see the module docstring).
 SOURCE = QLearningConfig(tie_break="first")
 
-#: A setting that solves CartPole-v1. Position and cart velocity get few bins; the pole's
-#: angle and angular velocity get bins inside where the episode actually lives.
+#: A setting that solves CartPole-v1. Position and cart velocity get one bin each (they are
+#: ignored); the pole's angle and angular velocity get bins inside where the episode actually
+#: lives. alpha and epsilon start high and decay per episode to small floors, and gamma is close
+#: to 1 so that drifting towards the end of the track, which ends an episode hundreds of steps
+#: later, still costs value. Over 500 seeds (train_agents, notebook 08a) it solved every one
+#: within 100,000 training steps, with a median near 6,000.
 TUNED = QLearningConfig(
     bin_layout="uniform",
     bins=(1, 1, 6, 8),
@@ -217,13 +221,13 @@ TUNED = QLearningConfig(
     high=(2.4, 3.0, 0.2095, 2.0),
     learning_rate=1.0,
     learning_rate_decay=0.98,
-    learning_rate_min=0.05,
-    gamma=0.99,
+    learning_rate_min=0.1,
+    gamma=0.995,
     epsilon=1.0,
     epsilon_schedule="exponential",
     epsilon_decay=0.97,
-    epsilon_min=0.0,
-    episodes=300,
+    epsilon_min=0.01,
+    episodes=200,
     max_steps=500,
 )
 

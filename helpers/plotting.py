@@ -22,6 +22,7 @@ from helpers._validation import check_int
 
 if TYPE_CHECKING:
     from helpers.training import TrainingResult
+    from helpers.vectorized import MultiSeedResult
 
 __all__ = [
     "OKABE_ITO",
@@ -31,6 +32,8 @@ __all__ = [
     "plot_learning_curve",
     "plot_learning_curves",
     "plot_policy_value",
+    "plot_seed_curves",
+    "plot_solve_fraction",
     "plot_state_occupancy",
     "seed_band",
 ]
@@ -147,11 +150,17 @@ def seed_band(
     window = check_int("window", window, minimum=1)
     w = min(window, n)
     curves = np.stack([moving_average(a[:n], w) for a in arrays])
+    low, high = _bootstrap_band(curves, seed=seed, resamples=resamples)
+    return np.arange(w, n + 1), curves, curves.mean(axis=0), (low, high)
+
+
+def _bootstrap_band(curves: np.ndarray, *, seed: int, resamples: int) -> tuple[np.ndarray, np.ndarray]:
+    """2.5th and 97.5th percentiles of the mean of ``curves`` (rows: seeds) over bootstrap draws."""
     rng = np.random.default_rng(seed)
     picks = rng.integers(len(curves), size=(check_int("resamples", resamples, minimum=10), len(curves)))
     means = curves[picks].mean(axis=1)
     low, high = np.percentile(means, [2.5, 97.5], axis=0)
-    return np.arange(w, n + 1), curves, curves.mean(axis=0), (low, high)
+    return low, high
 
 
 def plot_learning_curves(
@@ -185,6 +194,82 @@ def plot_learning_curves(
         )
     ax.set_xlabel("episode")
     ax.set_ylabel(f"return, {window}-episode moving average")
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best")
+    return fig
+
+
+def plot_seed_curves(
+    results: dict[str, MultiSeedResult],
+    *,
+    window: int | None = None,
+    title: str = "Learning curves over seeds",
+) -> Figure:
+    """Training return against training steps: mean over seeds and a 95% band (notebooks 07, 08a).
+
+    Args:
+        results: A name per setting and its :func:`~helpers.train_agents` result, e.g.
+            ``{"source": source_runs, "tuned": tuned_runs}``.
+        window: Average the episodes that ended in each window of this many steps (default: the
+            runs' ``eval_every``).
+        title: Axes title.
+    """
+    if not isinstance(results, dict) or not results:
+        raise TypeError("results must be a dict such as {'tuned': train_agents(...)}, with at least one entry.")
+    fig = Figure(figsize=(9, 4.5), layout="constrained")
+    ax = fig.add_subplot()
+    threshold = math.nan
+    for i, (name, result) in enumerate(results.items()):
+        colour = OKABE_ITO[(5, 6, 3, 1, 7, 2, 0)[i % 7]]
+        steps, curves = result.curves(window)
+        if result.n_agents >= 2:
+            low, high = _bootstrap_band(curves, seed=0, resamples=1000)
+            ax.fill_between(steps, low, high, color=colour, alpha=0.25, linewidth=0)
+        ax.plot(
+            steps,
+            curves.mean(axis=0),
+            color=colour,
+            linewidth=2,
+            label=f"{name}: mean of {result.n_agents} seeds, 95% band",
+        )
+        threshold = result.threshold
+    if not math.isnan(threshold):
+        ax.axhline(
+            threshold, color=OKABE_ITO[0], linestyle="--", linewidth=1, label=f"solved threshold ({threshold:g})"
+        )
+    ax.set_xlabel("training steps per agent")
+    ax.set_ylabel("training return (mean per window)")
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best")
+    return fig
+
+
+def plot_solve_fraction(results: dict[str, MultiSeedResult], *, title: str = "Seeds solved so far") -> Figure:
+    """Fraction of seeds solved by each training step, with a Wilson 95% band (notebook 08a).
+
+    A seed counts from the evaluation that first solved it. Curves that reach higher sooner are
+    better; where one never climbs, that setting never solved within the budget.
+    """
+    from helpers.statistics import wilson_interval
+
+    if not isinstance(results, dict) or not results:
+        raise TypeError("results must be a dict such as {'tuned': train_agents(...)}, with at least one entry.")
+    fig = Figure(figsize=(9, 4.5), layout="constrained")
+    ax = fig.add_subplot()
+    for i, (name, result) in enumerate(results.items()):
+        colour = OKABE_ITO[(5, 6, 3, 1, 7, 2, 0)[i % 7]]
+        budget = int(result.training_steps.max())
+        steps = np.linspace(0, budget, 201)
+        solved = np.array([(result.steps_to_solve <= t).sum() for t in steps])
+        n = result.n_agents
+        band = np.array([wilson_interval(int(k), n) for k in solved])
+        ax.fill_between(steps, band[:, 0], band[:, 1], step="post", color=colour, alpha=0.25, linewidth=0)
+        ax.step(steps, solved / n, where="post", color=colour, linewidth=2, label=f"{name}: {solved[-1]}/{n} seeds")
+    ax.set_xlabel("training steps per agent")
+    ax.set_ylabel("fraction of seeds solved")
+    ax.set_ylim(-0.02, 1.02)
     ax.set_title(title)
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best")

@@ -198,6 +198,7 @@ class MultiSeedResult:
         eval_every: Training steps between evaluations.
         threshold: The solved threshold (CartPole-v1: 475).
         wall_time_s: Seconds for the whole run, evaluations included.
+        evaluation_time_s: The part of ``wall_time_s`` spent evaluating.
     """
 
     configs: tuple[QLearningConfig, ...]
@@ -213,6 +214,7 @@ class MultiSeedResult:
     eval_every: int
     threshold: float
     wall_time_s: float
+    evaluation_time_s: float
 
     @property
     def n_agents(self) -> int:
@@ -231,8 +233,9 @@ class MultiSeedResult:
 
     @property
     def steps_per_second(self) -> float:
-        """Training throughput in agent-steps per second of wall time (evaluations included)."""
-        return float(self.training_steps.sum()) / self.wall_time_s if self.wall_time_s > 0 else math.inf
+        """Training throughput: agent-steps per second of training time (evaluations left out)."""
+        training = self.wall_time_s - self.evaluation_time_s
+        return float(self.training_steps.sum()) / training if training > 0 else math.inf
 
     def statistics(self, *, seed: int = 0) -> SeedStatistics:
         """Solve rate, steps to solve and final returns with 95% intervals (bootstrap seeded by ``seed``)."""
@@ -362,6 +365,7 @@ def train_agents(
     needs_reset = np.zeros(n, dtype=bool)
     everyone = np.ones(n, dtype=bool)
     bar = _bar(training_steps, progress)
+    evaluation_time = 0.0
     start = time.perf_counter()
     obs, _ = env.reset(seed=seeds[0])
     cells = cells_of(obs)
@@ -428,14 +432,17 @@ def train_agents(
                     # Evaluation k resets with seeds[0] + EVALUATION_SEED_OFFSET + k: never a
                     # training seed, and the same offset as run_experiment uses.
                     seed = seeds[0] + EVALUATION_SEED_OFFSET + evaluations
+                    began = time.perf_counter()
                     solved, _, env_steps = _evaluate(
                         population, todo, first.env_id, eval_episodes, seed, threshold, early_exit=True
                     )
                     steps_to_solve[todo[solved]] = steps[todo[solved]]
                     evaluations += 1
                     evaluation_steps += env_steps
+                    evaluation_time += time.perf_counter() - began
         # The final evaluation, complete for every agent: the final greedy returns.
         seed = seeds[0] + EVALUATION_SEED_OFFSET + evaluations
+        began = time.perf_counter()
         solved, final_returns, env_steps = _evaluate(
             population, np.arange(n), first.env_id, eval_episodes, seed, threshold, early_exit=False
         )
@@ -443,6 +450,7 @@ def train_agents(
         steps_to_solve[newly] = steps[newly]
         evaluations += 1
         evaluation_steps += env_steps
+        evaluation_time += time.perf_counter() - began
     finally:
         env.close()
         if bar is not None:
@@ -464,6 +472,7 @@ def train_agents(
         eval_every=eval_every if eval_every is not None else training_steps,
         threshold=threshold,
         wall_time_s=wall,
+        evaluation_time_s=evaluation_time,
     )
 
 

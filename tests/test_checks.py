@@ -1,10 +1,12 @@
 """The exercise checks pass any correct answer and name the common mistakes."""
 
+import math
+
 import numpy as np
 import pytest
 
 from helpers import checks
-from helpers.checks import ExerciseIncomplete
+from helpers.checks import ExerciseIncomplete, check_wilson_interval
 
 
 def fails(check, fn, *words):
@@ -283,3 +285,42 @@ def test_moving_average(capsys):
     passes(checks.check_moving_average, lambda x, w: [sum(x[i : i + w]) / w for i in range(len(x) - w + 1)], capsys)
     fails(checks.check_moving_average, lambda x, w: np.convolve(x, np.ones(w) / w, mode="same"), "mode='same'")
     fails(checks.check_moving_average, lambda x, w: np.convolve(x, np.ones(w), mode="valid"), "window sums")
+
+
+# ----------------------------------------------------------------------------- notebook 08a
+def _wilson_by_hand(k, n, z=1.96):
+    p = k / n
+    d = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / d
+    half = z / d * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    return centre - half, centre + half
+
+
+def test_wilson_check_passes_a_correct_answer(capsys):
+    check_wilson_interval(_wilson_by_hand)
+    assert capsys.readouterr().out.startswith("✓")
+
+
+def test_wilson_check_names_the_normal_approximation():
+    def wald(k, n):
+        p = k / n
+        half = 1.96 * math.sqrt(p * (1 - p) / n)
+        return p - half, p + half
+
+    with pytest.raises(ExerciseIncomplete, match="normal-approximation interval"):
+        check_wilson_interval(wald)
+
+
+def test_wilson_check_names_swapped_ends_and_wrong_types():
+    with pytest.raises(ExerciseIncomplete, match="swapped"):
+        check_wilson_interval(lambda k, n: _wilson_by_hand(k, n)[::-1])
+    with pytest.raises(ExerciseIncomplete, match="must return two numbers"):
+        check_wilson_interval(lambda k, n: k / n)
+
+
+def test_wilson_check_on_an_unfinished_stub():
+    def stub(k, n):
+        raise NotImplementedError()
+
+    with pytest.raises(ExerciseIncomplete, match="not written yet"):
+        check_wilson_interval(stub)

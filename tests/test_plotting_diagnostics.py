@@ -91,3 +91,41 @@ def test_policy_value_heatmaps_show_the_table():
         plot_policy_value(agent, x=2, y=2)
     with pytest.raises(TypeError, match="QLearningAgent with a discretizer"):
         plot_policy_value("agent")
+
+
+# ----------------------------------------------------------------------------- notebook 08a
+@pytest.fixture(scope="module")
+def two_settings():
+    from helpers import train_agents
+
+    tuned = get_preset("tuned")
+    slow = tuned.replace(learning_rate=0.1, learning_rate_decay=1.0, learning_rate_min=0.1)
+    kwargs = {"training_steps": 6000, "eval_every": 2000, "eval_episodes": 20}
+    return {"tuned": train_agents(tuned, range(6), **kwargs), "slow": train_agents(slow, range(6), **kwargs)}
+
+
+def test_seed_curves_plot_the_mean_over_seeds_with_a_band(two_settings):
+    from helpers import plot_seed_curves
+
+    fig = plot_seed_curves(two_settings)
+    ax = fig.axes[0]
+    lines = [line for line in ax.get_lines() if line.get_linestyle() == "-"]
+    assert len(lines) == 2 and len(ax.collections) == 2  # one mean and one band per setting
+    steps, curves = two_settings["tuned"].curves()
+    np.testing.assert_allclose(lines[0].get_ydata(), curves.mean(axis=0))
+    np.testing.assert_array_equal(lines[0].get_xdata(), steps)
+    assert "steps" in ax.get_xlabel() and "return" in ax.get_ylabel()
+    assert any(line.get_ydata()[0] == 475 for line in ax.get_lines())  # the threshold
+
+
+def test_solve_fraction_climbs_to_the_share_of_seeds_solved(two_settings):
+    from helpers import plot_solve_fraction
+
+    fig = plot_solve_fraction(two_settings)
+    ax = fig.axes[0]
+    lines = ax.get_lines()
+    for line, result in zip(lines, two_settings.values(), strict=True):
+        y = line.get_ydata()
+        assert (np.diff(y) >= 0).all()
+        assert y[-1] == pytest.approx(result.solved.mean())
+    assert ax.get_ylabel() == "fraction of seeds solved"
