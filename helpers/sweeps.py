@@ -141,7 +141,14 @@ class SweepResult:
                 if all(position[n] == k for n, k in fixed.items()):
                     grid[position[y], position[x]] = values[i]
             # A median of "never" (inf) is left blank and labelled in words.
-            image = ax.imshow(np.where(np.isfinite(grid), grid, np.nan), cmap="cividis", vmin=low, vmax=high, origin="lower", aspect="auto")
+            image = ax.imshow(
+                np.where(np.isfinite(grid), grid, np.nan),
+                cmap="cividis",
+                vmin=low,
+                vmax=high,
+                origin="lower",
+                aspect="auto",
+            )
             for (r, c), v in np.ndenumerate(grid):
                 text = _cell_text(v, metric)
                 colour = "black" if np.isfinite(v) and v > low + 0.6 * (high - low) else "white"

@@ -496,6 +496,10 @@ def evaluate_agents(result: MultiSeedResult, *, episodes: int = 100, seed: int) 
     return returns
 
 
+#: Episodes per agent in the first round of an evaluation that may stop early; see _evaluate.
+_SCREEN_EPISODES = 10
+
+
 def _evaluate(
     population: _Population,
     agents: np.ndarray,
@@ -505,14 +509,64 @@ def _evaluate(
     threshold: float,
     early_exit: bool,
 ) -> tuple[np.ndarray, np.ndarray, int]:
-    """``episodes`` greedy episodes for each of ``agents``, on one vector env of their product.
+    """``episodes`` greedy episodes for each of ``agents``, side by side on vector envs.
 
     With ``early_exit``, an agent stops being played once it cannot reach the threshold any
     more: with a limit of L steps, a mean of at least ``threshold`` over E episodes allows the
-    episodes together to fall short of L by at most ``E * (L - threshold)`` steps.
+    episodes together to fall short of L by at most ``E * (L - threshold)`` steps. The episodes
+    are then played in two rounds, the first ``_SCREEN_EPISODES`` of every agent and the rest
+    only for the agents still in the running, so that a poor agent costs a few short episodes
+    instead of a hundred. The verdicts are the ones a complete evaluation would give.
 
     Returns ``(solved per agent, returns (agents, episodes), environment steps taken)``; the
     returns of an agent stopped early are incomplete.
+    """
+    m = len(agents)
+    limit = float(gym.spec(env_id).max_episode_steps)
+    allowed = episodes * (limit - threshold)
+    shortfall = np.zeros(m)
+    if not early_exit or episodes <= _SCREEN_EPISODES:
+        returns, failed, env_steps = _play(population, agents, env_id, episodes, seed, shortfall, allowed, early_exit)
+    else:
+        first, failed, env_steps = _play(population, agents, env_id, _SCREEN_EPISODES, seed, shortfall, allowed, True)
+        returns = np.zeros((m, episodes))
+        returns[:, :_SCREEN_EPISODES] = first
+        alive = np.flatnonzero(~failed)
+        if len(alive):
+            # Its own seed, derived from the first round's, so the two rounds share no start state.
+            second_seed = int(np.random.SeedSequence([seed, 1]).generate_state(1)[0])
+            rest, failed_rest, more = _play(
+                population,
+                agents[alive],
+                env_id,
+                episodes - _SCREEN_EPISODES,
+                second_seed,
+                shortfall[alive],
+                allowed,
+                True,
+            )
+            returns[alive, _SCREEN_EPISODES:] = rest
+            failed[alive] = failed_rest
+            env_steps += more
+    solved = ~failed & (returns.mean(axis=1) >= threshold)
+    return solved, returns, env_steps
+
+
+def _play(
+    population: _Population,
+    agents: np.ndarray,
+    env_id: str,
+    episodes: int,
+    seed: int,
+    shortfall: np.ndarray,
+    allowed: float,
+    early_exit: bool,
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """One greedy episode per env, ``episodes`` envs per agent, on one vector env.
+
+    ``shortfall`` (one per agent, updated in place) is how far the agent's finished episodes
+    fell short of the step limit so far; with ``early_exit`` an agent is dropped once it
+    exceeds ``allowed``. Returns ``(returns (agents, episodes), failed per agent, env steps)``.
     """
     m = len(agents)
     env = make_vector_env(env_id, m * episodes)
@@ -524,9 +578,7 @@ def _evaluate(
     q_flat = population.q.reshape(-1)
     returns = np.zeros(m * episodes)
     running = np.ones(m * episodes, dtype=bool)
-    shortfall = np.zeros(m)
-    allowed = episodes * (limit - threshold)
-    failed = np.zeros(m, dtype=bool)
+    failed = shortfall > allowed
     env_steps = 0
     try:
         obs, _ = env.reset(seed=seed)
@@ -550,9 +602,7 @@ def _evaluate(
                     running &= ~failed[owner]
     finally:
         env.close()
-    returns = returns.reshape(m, episodes)
-    solved = ~failed & (returns.mean(axis=1) >= threshold)
-    return solved, returns, env_steps
+    return returns.reshape(m, episodes), failed, env_steps
 
 
 def _schedule_groups(schedules: list) -> list[tuple[object, np.ndarray | None]]:
