@@ -21,10 +21,13 @@ A value out of range or a failed run shows a plain message in the widget, never 
 
 from __future__ import annotations
 
+import dataclasses
 import io
+import math
 import threading
 import time
 
+import gymnasium as gym
 import ipywidgets as w
 import numpy as np
 
@@ -49,6 +52,25 @@ def _frame_png(frame: np.ndarray) -> bytes:
     buffer = io.BytesIO()
     Image.fromarray(frame).save(buffer, format="PNG")
     return buffer.getvalue()
+
+
+def _solved_threshold(env: object, env_id: str) -> float:
+    """The solved threshold (CartPole-v1: 475) from the env's spec, else from ``env_id``'s registration.
+
+    An environment that was wrapped or built by hand can carry no spec (``env.spec`` is None);
+    the threshold registered for the config's id is then the one to draw and to judge by.
+    NaN if neither has one.
+    """
+    specs = [getattr(env, "spec", None)]
+    try:
+        specs.append(gym.spec(env_id))
+    except gym.error.Error:
+        pass
+    for spec in specs:
+        value = getattr(spec, "reward_threshold", None)
+        if value is not None:
+            return float(value)
+    return math.nan
 
 
 def _message(kind: str, text: str) -> str:
@@ -191,6 +213,7 @@ class TrainingExplorer:
     def _run(self, config: QLearningConfig, seed: int) -> None:
         returns: list[float] = []
         threshold = float("nan")
+        self._last_draw = 0.0  # draw the curve from the first episode on
 
         def on_episode_end(episode: int, episode_return: float) -> bool:
             returns.append(episode_return)
@@ -205,7 +228,7 @@ class TrainingExplorer:
         env = None
         try:
             env = make_env(config.env_id)
-            threshold = float(env.spec.reward_threshold or float("nan"))
+            threshold = _solved_threshold(env, config.env_id)  # drawn on the live curve from the first episode
             agent = config.make_agent(np.random.default_rng(seed), action_size=int(env.action_space.n))
             training = train(
                 env,
@@ -215,9 +238,14 @@ class TrainingExplorer:
                 max_steps=config.max_steps,
                 on_episode_end=on_episode_end,
             )
+            # An env without a spec gives results without a threshold: use the registered one.
+            if math.isnan(training.threshold):
+                training = dataclasses.replace(training, threshold=threshold)
             self.curve.value = _png(plot_learning_curve(training, title="Training progress"))
             self.curve.layout.display = None
             evaluation = evaluate(env, agent, episodes=config.eval_episodes, seed=seed + EVALUATION_SEED_OFFSET)
+            if math.isnan(evaluation.threshold):
+                evaluation = dataclasses.replace(evaluation, threshold=threshold)
             self.result = RunResult(config, seed, agent, training, evaluation)
             stopped = " (stopped early)" if training.stopped_early else ""
             verdict = "solved" if evaluation.solved else "not solved"

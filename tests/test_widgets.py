@@ -1,7 +1,9 @@
 """The explorers, driven from Python: set values, click, and check what changed."""
 
+import math
 import time
 
+import gymnasium as gym
 import pytest
 
 from helpers import EpisodePlayer, QTableExplorer, TrainingExplorer, get_preset, record_episode, run_experiment
@@ -35,6 +37,41 @@ def test_the_controls_change_the_run():
     explorer.seed.value = 1
     explorer.train(background=False)
     assert explorer.curve.value != first_curve
+
+
+class _WithoutSpec(gym.Wrapper):
+    """CartPole as an environment built by hand would be: the same game, but no spec to read."""
+
+    @property
+    def spec(self):
+        return None
+
+
+@pytest.mark.parametrize("spec", ["registered", "missing"])
+def test_the_curve_shows_the_solved_threshold(monkeypatch, spec):
+    """The threshold line is on every curve, live and final, even when the env carries no spec."""
+    import helpers.widgets
+
+    if spec == "missing":
+        monkeypatch.setattr(helpers.widgets, "make_env", lambda env_id: _WithoutSpec(gym.make(env_id)))
+    drawn = []
+    real_plot = helpers.widgets.plot_learning_curve
+
+    def spy(returns, *, threshold=None, **kwargs):
+        drawn.append(returns.threshold if threshold is None else threshold)  # a TrainingResult brings its own
+        return real_plot(returns, threshold=threshold, **kwargs)
+
+    monkeypatch.setattr(helpers.widgets, "plot_learning_curve", spy)
+    explorer = TrainingExplorer(seed=0)
+    explorer.episodes.value = 20
+    explorer.train(background=False)
+    assert len(drawn) >= 2, "a live curve (from the first episode) and the final one"
+    assert drawn == [475.0] * len(drawn)
+    result = explorer.result
+    assert result.training.threshold == result.evaluation.threshold == 475.0
+    assert "(threshold 475)" in explorer.status.value
+    if spec == "missing":
+        assert math.isnan(helpers.training._threshold(_WithoutSpec(gym.make("CartPole-v1"))))  # nothing to read
 
 
 def test_a_long_run_can_be_stopped():
