@@ -1,14 +1,24 @@
 """A real browser: JupyterLab on 127.0.0.1 with a token, driven by headless Chromium.
 
-The test writes a small notebook that shows the training explorer and an animated episode,
-opens it in JupyterLab, runs it, checks that the widgets and the animation are rendered (and
-that no "Error displaying widget" appears), moves a slider, clicks Train, waits for the verdict
-and the learning curve, and saves a screenshot in test-artifacts/.
+The test opens the course's own notebooks, not a notebook written for the test:
+
+* ``04_training.ipynb`` holds the training explorer (its "Try it" section). The test runs the
+  whole notebook (Run All), checks that the explorer is rendered and that no cell failed and no
+  "Error displaying widget" appeared, moves a slider, clicks Train, watches the learning curve
+  change while it trains, waits for the verdict, and saves the explorer as
+  ``test-artifacts/explorer.png``.
+* ``05_evaluation.ipynb`` holds the animated episode and the episode player. The test runs it,
+  checks that the GIF is shown at its size, steps the player forward one frame and then to the
+  end, and saves the player as ``test-artifacts/episode.png``.
+
+Each notebook is copied byte for byte into the server's temporary root and opened from there,
+so that the outputs JupyterLab saves never land in the repository's notebooks.
 
 It uses Debian's chromium (``.ci/run`` installs it when it is missing); Playwright's own browser
 download is never used.
 """
 
+import json
 import os
 import re
 import secrets
@@ -21,23 +31,21 @@ import time
 import urllib.request
 from pathlib import Path
 
-import nbformat
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 ARTIFACTS = ROOT / "test-artifacts"
+EXPLORER_NOTEBOOK = "04_training.ipynb"  # TrainingExplorer, in its "Try it" section
+EPISODE_NOTEBOOK = "05_evaluation.ipynb"  # animate_episode and EpisodePlayer
 
 pytestmark = pytest.mark.skipif(
     not Path(CHROMIUM).exists() and not os.environ.get("CI"),
     reason="needs Debian's chromium (apt-get install chromium); CI installs it",
 )
 
-CELLS = [
-    "from helpers import TrainingExplorer, animate_episode, get_preset",
-    "explorer = TrainingExplorer(get_preset('tuned').replace(episodes=120), seed=0)\nexplorer",
-    "animate_episode('random', seed=0)",
-]
+# Any cell that failed or wrote to stderr (JupyterLab renders both with this mime type).
+FAILED_CELL = ".jp-OutputArea-output[data-mime-type='application/vnd.jupyter.stderr']"
 
 
 def _free_port() -> int:
@@ -48,9 +56,15 @@ def _free_port() -> int:
 
 @pytest.fixture
 def lab(tmp_path):
-    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(c) for c in CELLS])
-    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3 (ipykernel)", "language": "python"}
-    nbformat.write(nb, tmp_path / "explorer.ipynb")
+    root = tmp_path / "root"
+    root.mkdir()
+    for name in (EXPLORER_NOTEBOOK, EPISODE_NOTEBOOK):
+        shutil.copyfile(ROOT / "notebooks" / name, root / name)
+    # Attach every cell to the page ("none"), not only those near the viewport, so that the
+    # outputs of the last cells are there to be checked without scrolling.
+    settings = tmp_path / "settings" / "@jupyterlab" / "notebook-extension"
+    settings.mkdir(parents=True)
+    (settings / "tracker.jupyterlab-settings").write_text(json.dumps({"windowingMode": "none"}))
     port, token = _free_port(), secrets.token_urlsafe(24)
     env = {
         **os.environ,
@@ -58,6 +72,7 @@ def lab(tmp_path):
         "JUPYTER_RUNTIME_DIR": str(tmp_path / "rt"),
         "JUPYTER_CONFIG_DIR": str(tmp_path / "cfg"),
         "JUPYTERLAB_WORKSPACES_DIR": str(tmp_path / "ws"),
+        "JUPYTERLAB_SETTINGS_DIR": str(tmp_path / "settings"),
     }
     args = [
         sys.executable,
@@ -68,7 +83,7 @@ def lab(tmp_path):
         f"--ServerApp.port={port}",
         "--ServerApp.ip=127.0.0.1",
         "--ServerApp.port_retries=0",
-        f"--ServerApp.root_dir={tmp_path}",
+        f"--ServerApp.root_dir={root}",
     ]
     if os.geteuid() == 0:
         args.append("--allow-root")
@@ -91,8 +106,41 @@ def lab(tmp_path):
             os.killpg(proc.pid, signal.SIGKILL)
 
 
+def _open_and_run_all(page, base, token, notebook, ready, *, timeout_s=90):
+    """Open ``notebook`` in a workspace of its own, Run All, and wait until ``ready`` is shown.
+
+    A run requested while the kernel is still connecting can be dropped, so Run All is asked
+    again until some cell has started; a failed cell ends the wait at once, with its message.
+    """
+    workspace = notebook.split("_")[0]
+    page.goto(f"{base}/lab/workspaces/nb{workspace}/tree/{notebook}?token={token}", timeout=120_000)
+    page.wait_for_selector(".jp-Notebook .jp-Cell", timeout=120_000)
+    started = "() => [...document.querySelectorAll('.jp-InputPrompt')].some(e => /\\[(\\*|\\d+)\\]/.test(e.innerText))"
+    for _attempt in range(6):
+        try:
+            accept = page.locator(".jp-Dialog .jp-mod-accept")
+            if accept.count():  # "Select Kernel" can come up while the session starts
+                accept.first.click(timeout=10_000)
+            page.wait_for_selector("[data-status='idle']", timeout=60_000)
+            page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click(timeout=10_000)
+            page.get_by_text("Run All Cells", exact=True).click(timeout=10_000)
+            page.wait_for_function(started, timeout=5_000)
+            break
+        except Exception:
+            continue
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        failed = page.locator(FAILED_CELL)
+        if failed.count():
+            pytest.fail(f"{notebook}: a cell failed in the browser:\n{failed.first.inner_text()[:2000]}")
+        if ready.count() and ready.first.is_visible():
+            return
+        page.wait_for_timeout(250)
+    pytest.fail(f"{notebook}: Run All did not finish within {timeout_s} s")
+
+
 @pytest.mark.slow
-def test_explorer_in_a_real_browser(lab):
+def test_course_notebooks_in_a_real_browser(lab):
     from playwright.sync_api import sync_playwright
 
     base, token = lab
@@ -113,55 +161,70 @@ def test_explorer_in_a_real_browser(lab):
         )
         page = browser.new_page(viewport={"width": 1400, "height": 1000})
         try:
-            page.goto(f"{base}/lab/tree/explorer.ipynb?token={token}", timeout=120_000)
-            page.wait_for_selector(".jp-Notebook .jp-Cell", timeout=120_000)
-            train = page.get_by_role("button", name="Train")
-            # Run All, once the kernel is idle; a run requested while the kernel is still
-            # connecting can be dropped, so ask again if nothing appears.
-            for _attempt in range(6):
-                try:
-                    accept = page.locator(".jp-Dialog .jp-mod-accept")
-                    if accept.count():  # "Select Kernel" can come up while the session starts
-                        accept.first.click(timeout=10_000)
-                    page.wait_for_selector("[data-status='idle']", timeout=60_000)
-                    page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click(timeout=10_000)
-                    page.get_by_text("Run All Cells", exact=True).click(timeout=10_000)
-                    train.wait_for(timeout=15_000)
-                    break
-                except Exception:
-                    continue
-            train.wait_for(timeout=30_000)
-            gif = page.locator("img[src^='data:image/gif']")
-            gif.wait_for(timeout=120_000)
+            # ---- notebook 04: the training explorer
+            outputs = page.locator(".jp-Notebook .jp-OutputArea-output")
+            # Matched by its text: the icon's glyph is part of the button's accessible name.
+            train_button = page.locator("button.widget-button", has_text=re.compile(r"^Train$"))
+            train = outputs.locator(train_button)
+            _open_and_run_all(page, base, token, EXPLORER_NOTEBOOK, train)
+            explorer = outputs.filter(has=train_button)
+            assert explorer.count() == 1
             assert "Error displaying widget" not in page.content()
-            assert gif.evaluate("img => img.naturalWidth") == 300
+            episodes = explorer.locator(".widget-slider").filter(has_text="episodes").locator(".widget-readout")
+            assert int(episodes.inner_text()) >= 10
 
-            # Move the first slider (alpha, at its maximum) one step down and check its readout.
-            readout = page.locator(".widget-readout").first
+            # Move the first slider (alpha) one step down with the keyboard and check its readout.
+            readout = explorer.locator(".widget-readout").first
             before = readout.inner_text()
-            page.locator(".widget-slider .noUi-handle").first.focus()
+            explorer.locator(".widget-slider .noUi-handle").first.focus()
             page.keyboard.press("ArrowLeft")
+            expected = f"{float(before) - 0.01:.2f}"
             page.wait_for_function(
-                "before => document.querySelector('.widget-readout').innerText !== before", arg=before, timeout=10_000
+                "([el, want]) => el.innerText === want", arg=[readout.element_handle(), expected], timeout=10_000
             )
 
-            train.click()
-            page.wait_for_function(
-                "() => [...document.querySelectorAll('.widget-html')].some(e => e.innerText.includes('Greedy mean'))",
-                timeout=180_000,
+            # Record every image the curve shows while it trains, then train.
+            curve = explorer.locator("img.widget-image")
+            curve.evaluate(
+                "img => { window.curveImages = []; new MutationObserver(() => window.curveImages.push(img.src))"
+                ".observe(img, {attributes: true, attributeFilter: ['src']}); }"
             )
-            curve = page.locator("img.widget-image").first
-            curve.wait_for(timeout=30_000)
-            assert curve.evaluate("img => img.naturalWidth") > 100  # the learning curve was drawn
-            text = page.locator(".widget-html").filter(has_text="Greedy mean").inner_text()
-            assert re.search(r"Trained 120 episodes", text), text
-            alpha = page.evaluate("() => document.querySelector('.widget-readout').innerText")
-            assert alpha == "0.99", alpha  # the run used the moved slider's value
+            train.click()
+            status = explorer.locator(".widget-html").filter(has_text="Greedy mean")
+            status.wait_for(timeout=120_000)
+            text = status.inner_text()
+            assert re.search(rf"Trained {episodes.inner_text()} episodes", text), text
+            assert curve.is_visible() and curve.evaluate("img => img.naturalWidth") > 100  # the learning curve
+            shown = page.evaluate("window.curveImages")
+            assert len(set(shown)) >= 2, f"the curve should change while training, got {len(shown)} image(s)"
+            assert readout.inner_text() == expected  # the slider kept the moved value through the run
             assert "Error displaying widget" not in page.content()
-            page.screenshot(path=str(ARTIFACTS / "explorer.png"), full_page=True)
-        except Exception:
-            page.screenshot(path=str(ARTIFACTS / "explorer-failure.png"), full_page=True)
+            explorer.screenshot(path=str(ARTIFACTS / "explorer.png"))  # the controls, the curve and the verdict
+
+            # ---- notebook 05: the animated episode and the episode player
+            player_step = outputs.filter(has=page.locator(".widget-play"))
+            _open_and_run_all(page, base, token, EPISODE_NOTEBOOK, player_step)
+            gif = page.locator("img[src^='data:image/gif']")
+            gif.wait_for(timeout=30_000)
+            assert gif.evaluate("img => img.naturalWidth") == 300  # 600-pixel frames, halved
+            frame = player_step.locator("img.widget-image")
+            info = player_step.locator(".widget-html")
+            assert re.search(r"step 0 of \d+", info.inner_text()), info.inner_text()
+            first_frame = frame.get_attribute("src")
+            player_step.locator(".widget-slider .noUi-handle").first.focus()
+            page.keyboard.press("ArrowRight")  # one step on
+            page.wait_for_function("el => /step 1 of/.test(el.innerText)", arg=info.element_handle(), timeout=10_000)
+            page.keyboard.press("End")  # to the last frame, which looks different from the first
+            page.wait_for_function("el => /time limit/.test(el.innerText)", arg=info.element_handle(), timeout=10_000)
+            page.wait_for_function(
+                "([el, src]) => el.src !== src", arg=[frame.element_handle(), first_frame], timeout=10_000
+            )
+            assert "Error displaying widget" not in page.content()
+            player_step.screenshot(path=str(ARTIFACTS / "episode.png"))
+        except BaseException:  # pytest.fail raises a BaseException
+            page.screenshot(path=str(ARTIFACTS / "browser-failure.png"), full_page=True)
             raise
         finally:
             browser.close()
     assert (ARTIFACTS / "explorer.png").stat().st_size > 10_000
+    assert (ARTIFACTS / "episode.png").stat().st_size > 10_000
