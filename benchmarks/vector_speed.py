@@ -8,7 +8,8 @@ Prints:
 * **Throughput** at N = 100 and N = 1000 agents: ``helpers.train_agents`` in agent-steps per
   second (training only, evaluations left out), and the bare vector environment
   ``gym.make_vec("CartPole-v1", num_envs=N, vectorization_mode="vector_entry_point")`` stepping
-  random actions at the same N, in the same run; the ratio of the two is the figure to watch.
+  random actions at the same N, in the same run, the actions drawn two ways (the space's
+  ``sample()`` and ``rng.integers``); the ratios of the trainer to each are the figures to watch.
   Each figure is the median of several interleaved repeats.
 * **Memory**: the peak resident memory of a 1000-agent run with the full evaluation protocol,
   measured in a fresh process.
@@ -30,14 +31,23 @@ import numpy as np
 from helpers import get_preset, make_vector_env, sweep, train_agents
 
 
-def bare_vector_env(n: int, steps: int, seed: int) -> float:
-    """Random actions on the vector env (it resets finished copies itself); agent-steps per second."""
+def bare_vector_env(n: int, steps: int, seed: int, actions: str) -> float:
+    """Random actions on the vector env (it resets finished copies itself); agent-steps per second.
+
+    ``actions="sample"`` draws them with ``env.action_space.sample()``, Gymnasium's random agent
+    (as benchmarks/training_speed.py does for one env); ``"integers"`` with ``rng.integers``.
+    """
     env = make_vector_env("CartPole-v1", n)
     rng = np.random.default_rng(seed)
+    env.action_space.seed(seed)
     env.reset(seed=seed)
     start = time.perf_counter()
-    for _ in range(steps):
-        env.step(rng.integers(0, 2, n))
+    if actions == "sample":
+        for _ in range(steps):
+            env.step(env.action_space.sample())
+    else:
+        for _ in range(steps):
+            env.step(rng.integers(0, 2, n))
     elapsed = time.perf_counter() - start
     env.close()
     return n * steps / elapsed
@@ -45,7 +55,8 @@ def bare_vector_env(n: int, steps: int, seed: int) -> float:
 
 def trainer(n: int, steps: int, seed: int) -> float:
     """The tuned preset's agents, training only; agent-steps per second."""
-    result = train_agents(get_preset("tuned"), range(seed, seed + n), training_steps=steps, eval_every=None, eval_episodes=1)
+    seeds = range(seed, seed + n)
+    result = train_agents(get_preset("tuned"), seeds, training_steps=steps, eval_every=None, eval_episodes=1)
     return result.steps_per_second
 
 
@@ -67,20 +78,22 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="throughput only")
     args = parser.parse_args()
 
-    print("Throughput (median of interleaved repeats)")
-    print(f"{'agents':>7} {'bare vector env':>18} {'train_agents':>16} {'ratio':>6}")
+    print("Throughput in agent-steps per second (median of interleaved repeats)")
+    print(f"{'agents':>7} {'bare, sample()':>15} {'bare, integers':>15} {'train_agents':>13} {'ratios':>12}")
     for n, steps in ((100, 20_000), (1000, 4_000)):
-        bare, ours = [], []
+        sampled, drawn, ours = [], [], []
         for r in range(args.repeats):
-            bare.append(bare_vector_env(n, steps, seed=r))
+            sampled.append(bare_vector_env(n, steps, seed=r, actions="sample"))
+            drawn.append(bare_vector_env(n, steps, seed=r, actions="integers"))
             ours.append(trainer(n, steps, seed=r))
-        b, o = statistics.median(bare), statistics.median(ours)
-        print(f"{n:>7} {b:>14,.0f} /s {o:>12,.0f} /s {o / b:>6.2f}")
+        a, b, o = statistics.median(sampled), statistics.median(drawn), statistics.median(ours)
+        print(f"{n:>7} {a:>15,.0f} {b:>15,.0f} {o:>13,.0f} {o / a:>5.2f} {o / b:>6.2f}")
     if args.quick:
         return
 
     print("\nMemory")
-    print(f"1000 agents, 20,000 steps each, evaluated every 2,000: peak {peak_memory_mb(1000, 20_000):,.0f} MB resident")
+    peak = peak_memory_mb(1000, 20_000)
+    print(f"1000 agents, 20,000 steps each, evaluated every 2,000: peak {peak:,.0f} MB resident")
 
     print("\nThe tuned preset on 100 seeds (100,000 steps each, evaluated every 2,000)")
     result = train_agents(get_preset("tuned"), range(100), training_steps=100_000, eval_every=2000)

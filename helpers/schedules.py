@@ -45,9 +45,9 @@ class SourceDecay:
     def __call__(self, value: float) -> float:
         return value * self.decay if value > self.minimum else value
 
-    def apply(self, values: np.ndarray) -> np.ndarray:
-        """The same rule on an array of values, one per agent (the vectorized trainer)."""
-        return np.where(values > self.minimum, values * self.decay, values)
+    def apply(self, values: np.ndarray, where: np.ndarray) -> None:
+        """The same rule, in place, on the entries of ``values`` where ``where`` is True (one per agent)."""
+        np.multiply(values, self.decay, out=values, where=where & (values > self.minimum))
 
 
 @dataclass(frozen=True)
@@ -68,9 +68,10 @@ class ExponentialDecay:
     def __call__(self, value: float) -> float:
         return max(self.floor, value * self.decay)
 
-    def apply(self, values: np.ndarray) -> np.ndarray:
-        """The same rule on an array of values, one per agent (the vectorized trainer)."""
-        return np.maximum(self.floor, values * self.decay)
+    def apply(self, values: np.ndarray, where: np.ndarray) -> None:
+        """The same rule, in place, on the entries of ``values`` where ``where`` is True (one per agent)."""
+        np.multiply(values, self.decay, out=values, where=where)
+        np.maximum(values, self.floor, out=values, where=where)
 
 
 @dataclass(frozen=True)
@@ -98,11 +99,11 @@ class LinearDecay:
         # snap to the end once within a millionth of a step of it.
         return self.end if nxt <= self.end + 1e-6 * step else nxt
 
-    def apply(self, values: np.ndarray) -> np.ndarray:
-        """The same rule on an array of values, one per agent (the vectorized trainer)."""
+    def apply(self, values: np.ndarray, where: np.ndarray) -> None:
+        """The same rule, in place, on the entries of ``values`` where ``where`` is True (one per agent)."""
         step = (self.start - self.end) / self.steps
-        nxt = values - step
-        return np.where(nxt <= self.end + 1e-6 * step, self.end, nxt)
+        np.subtract(values, step, out=values, where=where)
+        np.copyto(values, self.end, where=where & (values <= self.end + 1e-6 * step))
 
 
 Schedule = SourceDecay | ExponentialDecay | LinearDecay

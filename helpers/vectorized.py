@@ -111,25 +111,21 @@ class _Population:
 
 
 class _RowMap:
-    """Observations of a batch of envs -> where each env's agent keeps Q(s, 0) in the flat table.
-
-    With two actions, row ``r`` of the table holds Q(s, 0) at flat position ``2 r`` and Q(s, 1)
-    at ``2 r + 1``; reading single numbers from the flat array is several times faster than
-    reading rows of the 2-D one.
+    """Observations of a batch of envs -> the row of the table where each env's agent keeps Q(s, .).
 
     A state variable's bin index is the number of cut points at or below its value, and the
-    row is ``sum_k index_k * stride_k``. So the position is one sum over *all* cut points of
-    all variables: ``sum_{k, j} 2 stride_k [x_k >= c_kj]``, a comparison of the observations
+    row is ``sum_k index_k * stride_k``. So the row is one sum over *all* cut points of
+    all variables: ``sum_{k, j} stride_k [x_k >= c_kj]``, a comparison of the observations
     against one row of cut points followed by a matrix-vector product. That is branch-free,
     and on fresh observations several times faster than a binary search per variable (which
     mispredicts about half of its branches).
     """
 
     def __init__(self, population: _Population, owners: np.ndarray) -> None:
-        self.base = 2 * population.offset[owners]
+        self.base = population.offset[owners]
         groups = population.group_of[owners]
         # Per group of envs: (their positions, or None for all; the state variable of each
-        # cut point; the cut points as float64 and as float32; the weight 2 * stride of each).
+        # cut point; the cut points as float64 and as float32; the weight (stride) of each).
         self.parts = []
         for g, d in enumerate(population.groups):
             where = np.flatnonzero(groups == g)
@@ -137,7 +133,7 @@ class _RowMap:
                 continue
             columns = np.array([k for k, c in enumerate(d.cuts) for _ in c], dtype=np.intp)
             cuts = np.concatenate(d.cuts) if len(columns) else np.zeros(0)
-            weights = np.concatenate([np.full(len(c), 2.0 * s) for c, s in zip(d.cuts, d.strides, strict=True)])
+            weights = np.concatenate([np.full(len(c), float(s)) for c, s in zip(d.cuts, d.strides, strict=True)])
             self.parts.append(
                 (
                     None if len(where) == len(owners) else where,
@@ -145,30 +141,30 @@ class _RowMap:
                     cuts,
                     _float32_ceiling(cuts),
                     weights,
-                    weights.astype(np.float32),
+                    # float32 sums of whole numbers are exact below 2**24.
+                    weights.astype(np.float32) if d.n_states <= 2**24 else None,
                 )
             )
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
-        cells = self.base
+        rows = self.base
         for where, columns, cuts, cuts32, weights, weights32 in self.parts:
             if len(columns) == 0:
                 continue
             part = obs if where is None else obs[where]
-            if part.dtype == np.float32:
+            if part.dtype == np.float32 and weights32 is not None:
                 # For a float32 x, x >= c exactly when x >= the smallest float32 >= c, so the
-                # float32 comparison gives the same bins as float64; the sums are small integers,
-                # exact in float32.
-                flat = (part[:, columns] >= cuts32).astype(np.float32) @ weights32
+                # float32 comparison gives the same bins as float64.
+                flat = weights32 @ (part.T[columns] >= cuts32[:, None]).astype(np.float32)
             else:
-                flat = (part[:, columns] >= cuts).astype(np.float64) @ weights
+                flat = weights @ (part.T[columns] >= cuts[:, None]).astype(np.float64)
             flat = flat.astype(np.int64)
             if where is None:
-                cells = cells + flat
+                rows = rows + flat
             else:
-                cells = cells.copy() if cells is self.base else cells
-                cells[where] += flat
-        return cells
+                rows = rows.copy() if rows is self.base else rows
+                rows[where] += flat
+        return rows
 
 
 def _float32_ceiling(values: np.ndarray) -> np.ndarray:
@@ -334,9 +330,11 @@ def train_agents(
         )
 
     population = _Population(configs)
-    q = population.q
-    q_flat = q.reshape(-1)
-    cells_of = population.rows_for(np.arange(n))
+    q_flat = population.q.reshape(-1)
+    # The same memory seen as one complex number per row, Q(s, 0) + i Q(s, 1): reading a row's
+    # two values is then one gather instead of two.
+    q_pairs = population.q.view(np.complex128).reshape(-1)
+    rows_of = population.rows_for(np.arange(n))
 
     # Per-agent hyperparameters as arrays; the schedules are applied to the members of each.
     eps = np.array([c.epsilon for c in configs])
@@ -352,8 +350,9 @@ def train_agents(
     # numbers 2k and 2k + 1 of default_rng(seeds[i]), as QLearningAgent.choose_action does.
     generators = [np.random.default_rng(s) for s in seeds]
     uniforms = np.stack([g.random(_BLOCK) for g in generators])
-    uniforms_flat = uniforms.reshape(-1)
-    read = np.arange(n) * _BLOCK  # flat position of each agent's next unread number
+    # Seen as complex numbers, each decision's pair (u, v) is one element: u + i v.
+    pairs = uniforms.view(np.complex128).reshape(-1)
+    read = np.arange(n) * (_BLOCK // 2)  # position in ``pairs`` of each agent's next unread pair
     since_refill = 0
 
     steps = np.zeros(n, dtype=np.int64)
@@ -368,7 +367,7 @@ def train_agents(
     evaluation_time = 0.0
     start = time.perf_counter()
     obs, _ = env.reset(seed=seeds[0])
-    cells = cells_of(obs)
+    rows = rows_of(obs)
     vector_step = 0
     try:
         while True:
@@ -382,23 +381,26 @@ def train_agents(
                 active = everyone
             # --- choose. An autoreset step ignores the action, so those agents draw nothing.
             acts = ~needs_reset
-            u, v = uniforms_flat[read], uniforms_flat[read + 1]
-            read += 2 * acts
-            since_refill += 2
-            q0, q1 = q_flat[cells], q_flat[cells + 1]
+            drawn = pairs[read]
+            u, v = drawn.real, drawn.imag
+            read += acts
+            since_refill += 1
+            now = q_pairs[rows]
+            q0, q1 = now.real, now.imag
             # Explore when u < epsilon; then, or on a tie between the two actions, v picks the
             # action: int(v * 2) is 1 exactly when v >= 0.5. Otherwise the better action.
             coin = (u < eps) | ((q1 == q0) & tie_random)
-            action = np.where(coin, v >= 0.5, q1 > q0).astype(np.int64)
+            action = np.where(coin, v >= 0.5, q1 > q0).view(np.int8)  # True/False as 1/0
 
             obs, reward, terminated, truncated, _ = env.step(action)
-            next_cells = cells_of(obs)
+            next_rows = rows_of(obs)
 
             # --- learn, from real transitions of agents still within their budget.
             learn = acts if active is everyone else acts & active
-            best_next = np.maximum(q_flat[next_cells], q_flat[next_cells + 1])
+            following = q_pairs[next_rows]
+            best_next = np.maximum(following.real, following.imag)
             target = np.where(terminated, reward, reward + gamma * best_next)
-            cell = cells + action
+            cell = rows * 2 + action  # Q(s, a) sits at 2 * row + a of the flat table
             old = q_flat[cell]
             q_flat[cell] = np.where(learn, old + alpha * (target - old), old)
             steps += learn
@@ -413,15 +415,13 @@ def train_agents(
                 if len(ended):
                     logs.append((ended, total_return[ended], steps[ended]))
                     for schedule, members in eps_groups:
-                        mask = finished if members is None else finished & members
-                        eps = np.where(mask, schedule.apply(eps), eps)
+                        schedule.apply(eps, finished if members is None else finished & members)
                     for schedule, members in alpha_groups:
-                        mask = finished if members is None else finished & members
-                        alpha = np.where(mask, schedule.apply(alpha), alpha)
+                        schedule.apply(alpha, finished if members is None else finished & members)
             needs_reset = done
-            cells = next_cells
+            rows = next_rows
 
-            if since_refill >= _BLOCK - 2:
+            if since_refill == _BLOCK // 2 - 1:  # the next pair would run past a block
                 _refill(uniforms, read, generators)
                 since_refill = 0
             if bar is not None and vector_step % 500 == 0:
@@ -572,10 +572,10 @@ def _play(
     env = make_vector_env(env_id, m * episodes)
     limit = float(env.unwrapped.max_episode_steps)
     owner = np.repeat(np.arange(m), episodes)
-    cells_of = population.rows_for(agents[owner])
+    rows_of = population.rows_for(agents[owner])
     tie_random = population.tie_random[agents[owner]]
     ties = np.random.default_rng(seed)
-    q_flat = population.q.reshape(-1)
+    q_pairs = population.q.view(np.complex128).reshape(-1)  # Q(s, 0) + i Q(s, 1), as in training
     returns = np.zeros(m * episodes)
     running = np.ones(m * episodes, dtype=bool)
     failed = shortfall > allowed
@@ -583,13 +583,13 @@ def _play(
     try:
         obs, _ = env.reset(seed=seed)
         while running.any():
-            cells = cells_of(obs)
-            q0, q1 = q_flat[cells], q_flat[cells + 1]
+            now = q_pairs[rows_of(obs)]
+            q0, q1 = now.real, now.imag
             action = q1 > q0
             tie = (q1 == q0) & tie_random
             if tie.any():
                 action[tie] = ties.random(int(tie.sum())) >= 0.5
-            obs, reward, terminated, truncated, _ = env.step(action.astype(np.int64))
+            obs, reward, terminated, truncated, _ = env.step(action.view(np.int8))
             env_steps += m * episodes
             returns += reward * running
             finished = (terminated | truncated) & running
@@ -622,14 +622,18 @@ def _schedule_groups(schedules: list) -> list[tuple[object, np.ndarray | None]]:
 
 
 def _refill(uniforms: np.ndarray, read: np.ndarray, generators: list[np.random.Generator]) -> None:
-    """Move each agent's unread numbers to the front of its block and draw the rest anew."""
+    """Move each agent's unread numbers to the front of its block and draw the rest anew.
+
+    ``read[i]`` counts pairs from the start of all blocks: agent i's block starts at pair
+    ``i * block / 2``.
+    """
     block = uniforms.shape[1]
     for i, generator in enumerate(generators):
-        used = int(read[i]) - i * block
+        used = 2 * (int(read[i]) - i * (block // 2))
         if used:
             uniforms[i, : block - used] = uniforms[i, used:]
             uniforms[i, block - used :] = generator.random(used)
-        read[i] = i * block
+        read[i] = i * (block // 2)
 
 
 def _split_logs(logs, n: int) -> tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...]]:
