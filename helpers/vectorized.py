@@ -362,7 +362,9 @@ def train_agents(
     evaluations = 0
     evaluation_steps = 0
     needs_reset = np.zeros(n, dtype=bool)
+    resetting = False
     everyone = np.ones(n, dtype=bool)
+    all_random = bool(tie_random.all())
     bar = _bar(training_steps, progress)
     evaluation_time = 0.0
     start = time.perf_counter()
@@ -380,7 +382,9 @@ def train_agents(
             else:
                 active = everyone
             # --- choose. An autoreset step ignores the action, so those agents draw nothing.
-            acts = ~needs_reset
+            # (`resetting` says whether any agent is in one: often none is, and then the
+            # masks below are not needed.)
+            acts = ~needs_reset if resetting else everyone
             drawn = pairs[read]
             u, v = drawn.real, drawn.imag
             read += acts
@@ -389,8 +393,8 @@ def train_agents(
             q0, q1 = now.real, now.imag
             # Explore when u < epsilon; then, or on a tie between the two actions, v picks the
             # action: int(v * 2) is 1 exactly when v >= 0.5. Otherwise the better action.
-            coin = (u < eps) | ((q1 == q0) & tie_random)
-            action = np.where(coin, v >= 0.5, q1 > q0).view(np.int8)  # True/False as 1/0
+            tie = q1 == q0 if all_random else (q1 == q0) & tie_random
+            action = np.where((u < eps) | tie, v >= 0.5, q1 > q0).view(np.int8)  # True/False as 1/0
 
             obs, reward, terminated, truncated, _ = env.step(action)
             next_rows = rows_of(obs)
@@ -402,16 +406,20 @@ def train_agents(
             target = np.where(terminated, reward, reward + gamma * best_next)
             cell = rows * 2 + action  # Q(s, a) sits at 2 * row + a of the flat table
             old = q_flat[cell]
-            q_flat[cell] = np.where(learn, old + alpha * (target - old), old)
+            new = old + alpha * (target - old)
+            q_flat[cell] = new if learn is everyone else np.where(learn, new, old)
             steps += learn
             total_return += reward
             vector_step += 1
 
             # --- episode ends: log, then decay epsilon and alpha of the agents that finished.
             done = terminated | truncated
-            if done.any():
+            ended = np.flatnonzero(done)
+            resetting = len(ended) > 0
+            if resetting:
                 finished = done if active is everyone else done & active
-                ended = np.flatnonzero(finished)
+                if active is not everyone:
+                    ended = np.flatnonzero(finished)
                 if len(ended):
                     logs.append((ended, total_return[ended], steps[ended]))
                     for schedule, members in eps_groups:
