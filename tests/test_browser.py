@@ -84,6 +84,7 @@ def lab(tmp_path):
         "--ServerApp.ip=127.0.0.1",
         "--ServerApp.port_retries=0",
         f"--ServerApp.root_dir={root}",
+        "--LabApp.expose_app_in_browser=True",  # window.jupyterapp, to run the Run All command
     ]
     if os.geteuid() == 0:
         args.append("--allow-root")
@@ -106,37 +107,48 @@ def lab(tmp_path):
             os.killpg(proc.pid, signal.SIGKILL)
 
 
-def _open_and_run_all(page, base, token, notebook, ready, *, timeout_s=90):
-    """Open ``notebook`` in a workspace of its own, Run All, and wait until ``ready`` is shown.
+# JupyterLab's own command behind Run > Run All Cells. It is run through the app object
+# (exposed with --LabApp.expose_app_in_browser) rather than by clicking through the menu, and only
+# once the kernel is connected and idle: a run requested earlier can be dropped, and asking again
+# would clear the first run's outputs.
+KERNEL_READY = """() => {
+    const panel = window.jupyterapp?.shell.currentWidget;
+    const kernel = panel?.sessionContext?.session?.kernel;
+    return Boolean(panel?.content?.widgets?.length && kernel?.connectionStatus === 'connected'
+                   && kernel.status === 'idle');
+}"""
+RUN_ALL = """() => {
+    window.runAll = 'running';
+    window.jupyterapp.commands.execute('notebook:run-all-cells').then(ok => { window.runAll = ok ? 'ok' : 'failed'; },
+                                                                        error => { window.runAll = String(error); });
+}"""
 
-    A run requested while the kernel is still connecting can be dropped, so Run All is asked
-    again until some cell has started; a failed cell ends the wait at once, with its message.
+
+def _open_and_run_all(page, base, token, notebook, ready, *, timeout_s=120):
+    """Open ``notebook`` in a workspace of its own, run all its cells, and wait until ``ready`` shows.
+
+    A failed cell ends the wait at once, with its message.
     """
     workspace = notebook.split("_")[0]
     page.goto(f"{base}/lab/workspaces/nb{workspace}/tree/{notebook}?token={token}", timeout=120_000)
-    page.wait_for_selector(".jp-Notebook .jp-Cell", timeout=120_000)
-    started = "() => [...document.querySelectorAll('.jp-InputPrompt')].some(e => /\\[(\\*|\\d+)\\]/.test(e.innerText))"
-    for _attempt in range(6):
-        try:
-            accept = page.locator(".jp-Dialog .jp-mod-accept")
-            if accept.count():  # "Select Kernel" can come up while the session starts
-                accept.first.click(timeout=10_000)
-            page.wait_for_selector("[data-status='idle']", timeout=60_000)
-            page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click(timeout=10_000)
-            page.get_by_text("Run All Cells", exact=True).click(timeout=10_000)
-            page.wait_for_function(started, timeout=5_000)
-            break
-        except Exception:
-            continue
     deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        failed = page.locator(FAILED_CELL)
-        if failed.count():
-            pytest.fail(f"{notebook}: a cell failed in the browser:\n{failed.first.inner_text()[:2000]}")
-        if ready.count() and ready.first.is_visible():
-            return
+    while not page.evaluate(KERNEL_READY):
+        accept = page.locator(".jp-Dialog .jp-mod-accept")
+        if accept.count():  # "Select Kernel" can come up while the session starts
+            accept.first.click(timeout=10_000)
+        if time.monotonic() > deadline:
+            pytest.fail(f"{notebook}: the kernel did not become ready within {timeout_s} s")
         page.wait_for_timeout(250)
-    pytest.fail(f"{notebook}: Run All did not finish within {timeout_s} s")
+    page.evaluate(RUN_ALL)
+    while (state := page.evaluate("() => window.runAll")) == "running":
+        if time.monotonic() > deadline:
+            pytest.fail(f"{notebook}: Run All did not finish within {timeout_s} s")
+        page.wait_for_timeout(250)
+    failed = page.locator(FAILED_CELL)
+    if state != "ok" or failed.count():
+        message = failed.first.inner_text()[:2000] if failed.count() else state
+        pytest.fail(f"{notebook}: Run All failed in the browser:\n{message}")
+    ready.first.wait_for(timeout=30_000)
 
 
 @pytest.mark.slow
