@@ -92,8 +92,8 @@ def main() -> None:
         return
 
     print("\nMemory")
-    peak = peak_memory_mb(1000, 20_000)
-    print(f"1000 agents, 20,000 steps each, evaluated every 2,000: peak {peak:,.0f} MB resident")
+    peak = peak_memory_mb(1000, 100_000)
+    print(f"1000 agents, 100,000 steps each, evaluated every 2,000: peak {peak:,.0f} MB resident")
 
     print("\nThe tuned preset on 100 seeds (100,000 steps each, evaluated every 2,000)")
     result = train_agents(get_preset("tuned"), range(100), training_steps=100_000, eval_every=2000)

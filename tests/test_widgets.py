@@ -12,15 +12,16 @@ from helpers import EpisodePlayer, QTableExplorer, TrainingExplorer, get_preset,
 def test_training_explorer_trains_and_gives_a_verdict():
     explorer = TrainingExplorer(seed=0)
     assert explorer.result is None and explorer.curve.value == b""
-    explorer.episodes.value = 300
+    episodes = get_preset("tuned").episodes
+    explorer.episodes.value = episodes
     explorer.train_button.click()
     explorer.wait(timeout=120)
     result = explorer.result
-    assert result is not None and result.training.episodes == 300
+    assert result is not None and result.training.episodes == episodes
     assert result.evaluation.episodes == 100 and result.evaluation.solved
     assert explorer.curve.value[:8] == b"\x89PNG\r\n\x1a\n"
     assert "Greedy mean return over 100 episodes" in explorer.status.value and "solved" in explorer.status.value
-    assert explorer.progress.value == 300
+    assert explorer.progress.value == episodes
     assert not explorer.train_button.disabled and explorer.stop_button.disabled
 
 
