@@ -1,4 +1,4 @@
-"""Learning curves, moving averages and diagnostic plots (notebooks 02, 04, 06; source section 6).
+"""Learning curves, moving averages and diagnostic plots (notebooks 06, 07, 08a; source section 6).
 
 Functions return the matplotlib ``Figure`` instead of calling ``plt.show()``, so that a test can
 inspect the lines and labels, a script can save it, and a notebook shows it by ending a cell
@@ -170,7 +170,7 @@ def plot_learning_curves(
     threshold: float | None = None,
     title: str = "Learning curves over seeds",
 ) -> Figure:
-    """One mean curve and 95% bootstrap band per setting, over several seeds (notebooks 06, 07).
+    """One mean curve and 95% bootstrap band per setting, over several seeds (notebook 06).
 
     Args:
         settings: A name per setting, each with the runs of several seeds (returns per episode,
@@ -247,7 +247,7 @@ def plot_seed_curves(
 
 
 def plot_solve_fraction(results: dict[str, MultiSeedResult], *, title: str = "Seeds solved so far") -> Figure:
-    """Fraction of seeds solved by each training step, with a Wilson 95% band (notebook 08a).
+    """Fraction of seeds solved by each training step, with a Wilson 95% band (notebooks 08a, 09).
 
     A seed counts from the evaluation that first solved it. Curves that reach higher sooner are
     better; where one never climbs, that setting never solved within the budget.
@@ -277,7 +277,7 @@ def plot_solve_fraction(results: dict[str, MultiSeedResult], *, title: str = "Se
 
 
 def plot_epsilon(epsilons: ArrayLike | TrainingResult, *, title: str = "Exploration rate") -> Figure:
-    """Epsilon in force during each episode (notebook 04)."""
+    """Epsilon in force during each episode (notebook 06)."""
     from helpers.training import TrainingResult
 
     values = epsilons.epsilons if isinstance(epsilons, TrainingResult) else epsilons
@@ -302,7 +302,7 @@ def plot_state_occupancy(
     limits: dict[int, float] | None = None,
     title: str = "Where visited states fall against the bins",
 ) -> Figure:
-    """A histogram per state variable, with the bin cut points and termination limits (notebook 02).
+    """A histogram per state variable, with the bin cut points and termination limits (notebook 06).
 
     Args:
         observations: Visited observations, shape ``(n, d)``.
