@@ -17,10 +17,10 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from statistics import NormalDist
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy import stats
 
 from helpers._validation import check_int, check_number, check_seed
 
@@ -44,7 +44,7 @@ def wilson_interval(successes: int, trials: int, confidence: float = 0.95) -> tu
     if successes > trials:
         raise ValueError(f"successes ({successes}) cannot exceed trials ({trials}).")
     check_number("confidence", confidence, low=0.0, high=1.0, low_open=True, high_open=True)
-    z = float(stats.norm.ppf(0.5 + confidence / 2))
+    z = NormalDist().inv_cdf(0.5 + confidence / 2)
     p = successes / trials
     denominator = 1 + z * z / trials
     centre = (p + z * z / (2 * trials)) / denominator
@@ -56,8 +56,15 @@ def wilson_interval(successes: int, trials: int, confidence: float = 0.95) -> tu
 
 
 def interquartile_mean(values: ArrayLike, axis: int = -1) -> np.ndarray | float:
-    """Mean of the middle 50% of ``values`` (25% trimmed from each end) (notebook 08a)."""
-    return stats.trim_mean(np.asarray(values, dtype=np.float64), 0.25, axis=axis)
+    """Mean of the middle 50% of ``values`` (notebook 08a).
+
+    ``int(n / 4)`` values are cut from each end of the sorted values, as
+    ``scipy.stats.trim_mean(values, 0.25)`` does.
+    """
+    data = np.sort(np.asarray(values, dtype=np.float64), axis=axis)
+    n = data.shape[axis]
+    cut = int(0.25 * n)
+    return np.take(data, np.arange(cut, n - cut), axis=axis).mean(axis=axis)
 
 
 def bootstrap_interval(
@@ -85,6 +92,8 @@ def bootstrap_interval(
         return math.nan, math.nan
     if np.all(data == data[0]):
         return float(data[0]), float(data[0])
+    from scipy import stats  # imported here: scipy.stats alone adds about 60 MB to every import of helpers
+
     result = stats.bootstrap(
         (data,),
         statistic,

@@ -78,3 +78,11 @@ def test_seed_statistics_counts_unsolved_runs_as_beyond_the_budget():
 def test_seed_statistics_needs_matching_lengths():
     with pytest.raises(ValueError, match="one value per run, got 2 and 3"):
         seed_statistics([1, 2], [1, 2, 3], budget=10)
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 4, 7, 10, 101])
+def test_interquartile_mean_matches_scipy(n):
+    values = np.random.default_rng(n).normal(size=n)
+    assert interquartile_mean(values) == pytest.approx(stats.trim_mean(values, 0.25), abs=1e-12)
+    batch = np.random.default_rng(n).normal(size=(5, n))
+    np.testing.assert_allclose(interquartile_mean(batch, axis=-1), stats.trim_mean(batch, 0.25, axis=-1))
