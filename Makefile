@@ -55,6 +55,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/training_speed.py
 	$(BIN)/python benchmarks/memory.py
 	$(BIN)/python benchmarks/rendering.py
+	$(BIN)/python benchmarks/vector_speed.py
 	$(BIN)/python benchmarks/notebooks.py
 
 clean:
