@@ -190,17 +190,26 @@ class QLearningAgent:
             buffer.extend(reversed(self.rng.random(1024).tolist()))
         return buffer.pop()
 
-    def greedy_action(self, observation: ArrayLike) -> int:
+    def greedy_action(self, observation: ArrayLike, rng: np.random.Generator | None = None) -> int:
         """The best action for a raw observation, never exploring (notebook 05).
 
-        Needs the agent's ``discretizer``. Ties are broken at random with the agent's rng.
+        Needs the agent's ``discretizer``. Ties are broken at random, with ``rng`` if given,
+        else with the agent's own generator (which then moves on, as training would see).
+        :func:`helpers.evaluate` passes a generator of its own, so that evaluating an agent
+        halfway through training leaves the rest of its training unchanged.
         """
         if self.discretizer is None:
             raise ValueError(
                 "greedy_action needs a discretizer to turn the observation into a state: create "
                 "the agent with discretizer=..., or use choose_action on a discrete state."
             )
-        return self._greedy(self.discretizer.flat_index(observation))
+        s = self.discretizer.flat_index(observation)
+        if rng is None:
+            return self._greedy(s)
+        row = self._q[s].tolist()
+        if self.tie_break == "first" or row.count(max(row)) == 1:
+            return self._greedy(s)
+        return self._greedy(s, float(check_rng(rng).random()))
 
     def _greedy(self, s: int, tie: float | None = None) -> int:
         """The best action in state row ``s``; ``tie`` (uniform on [0, 1)) picks among equals."""

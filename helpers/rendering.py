@@ -75,7 +75,9 @@ def _policy_for(policy: QLearningAgent | Callable[[np.ndarray], int] | str, seed
         rng = np.random.default_rng(seed)
         n = int(env.action_space.n)
         return lambda obs: int(rng.integers(n))
-    return _as_policy(policy, env)
+    # Ties broken as evaluate(..., seed=seed) breaks them in its first episode, so the recording
+    # replays that episode exactly, and the agent's own generator is left alone.
+    return _as_policy(policy, env, np.random.default_rng(seed))
 
 
 def _shrink(frame: np.ndarray, factor: int) -> np.ndarray:

@@ -338,7 +338,9 @@ def evaluate(
     """Play ``episodes`` greedy episodes and report the returns (notebook 05).
 
     Episode ``i`` starts from ``env.reset(seed=seed + i)``, so any single episode can be
-    replayed (and watched) later. Nothing is learned and epsilon is left untouched.
+    replayed (and watched) later. Nothing is learned, epsilon is left untouched, and an agent's
+    ties are broken with a generator of the evaluation's own, ``default_rng(seed)``, so the
+    agent's random stream is untouched too: evaluating halfway changes nothing in training.
 
     Args:
         env: A Gymnasium 1.x environment.
@@ -354,7 +356,7 @@ def evaluate(
     cap = math.inf if max_steps is None else check_int("max_steps", max_steps, minimum=1)
     progress = check_flag("progress", progress)
     _check_env(env, policy if isinstance(policy, QLearningAgent) else None)
-    act = _as_policy(policy, env)
+    act = _as_policy(policy, env, np.random.default_rng(seed))
     returns = np.zeros(episodes)
     lengths = np.zeros(episodes, dtype=np.int64)
     ended = np.zeros(episodes, dtype=bool)
@@ -378,10 +380,13 @@ def evaluate(
     return EvaluationResult(returns, lengths, ended, seed, _threshold(env), wall)
 
 
-def _as_policy(policy: QLearningAgent | Policy, env: gym.Env) -> Policy:
-    """Wrap a policy so that a wrong return value gets a plain message, not a deep traceback."""
+def _as_policy(policy: QLearningAgent | Policy, env: gym.Env, ties: np.random.Generator) -> Policy:
+    """Wrap a policy so that a wrong return value gets a plain message, not a deep traceback.
+
+    An agent acts greedily, breaking ties with ``ties`` rather than its own generator.
+    """
     if isinstance(policy, QLearningAgent):
-        return policy.greedy_action
+        return lambda obs: policy.greedy_action(obs, ties)
     if not callable(policy):
         raise TypeError(f"policy must be an agent or a function from observation to action, got {policy!r}.")
     n_actions = getattr(env.action_space, "n", None)

@@ -226,3 +226,29 @@ def test_make_env_render_modes():
     env.reset(seed=0)
     assert env.render().shape == (400, 600, 3)
     env.close()
+
+
+def test_evaluating_halfway_leaves_the_rest_of_training_unchanged():
+    # Early in training many states are unvisited, so their two Q-values tie (both 0) and the
+    # evaluation must break ties; it does so with its own generator, not the agent's.
+    config = get_preset("tuned")
+    checked, plain = (config.make_agent(np.random.default_rng(3)) for _ in range(2))
+    env = make_env()
+    train(env, checked, episodes=2, seed=3)
+    train(env, plain, episodes=2, seed=3)
+    ties_before = sum(len(set(row)) == 1 for row in checked.q_table.reshape(-1, 2).tolist())
+    assert ties_before > 0
+    evaluate(env, checked, episodes=20, seed=500)
+    train(env, checked, episodes=10, seed=4)
+    train(env, plain, episodes=10, seed=4)
+    np.testing.assert_array_equal(checked.q_table, plain.q_table)
+
+
+def test_a_recorded_episode_replays_the_first_evaluation_episode():
+    from helpers import record_episode
+
+    agent = get_preset("tuned").make_agent(np.random.default_rng(0))
+    train(make_env(), agent, episodes=5, seed=0)  # barely trained: ties everywhere
+    result = evaluate(make_env(), agent, episodes=1, seed=77)
+    episode = record_episode(agent, seed=77)
+    assert episode.steps == result.lengths[0]
