@@ -43,6 +43,15 @@ from helpers.training import EVALUATION_SEED_OFFSET
 
 __all__ = ["MultiSeedResult", "evaluate_agents", "make_vector_env", "train_agents"]
 
+
+def _compiled():
+    """The compiled inner loops, imported on first use: numba adds about 120 MB to a process, which
+    notebooks that never train many agents at once should not pay."""
+    from helpers import _kernels
+
+    return _kernels
+
+
 #: Uniform numbers kept per agent; refilled from the agent's generator when a block is used up.
 _BLOCK = 2048
 
@@ -113,65 +122,34 @@ class _Population:
 class _RowMap:
     """Observations of a batch of envs -> the row of the table where each env's agent keeps Q(s, .).
 
-    A state variable's bin index is the number of cut points at or below its value, and the
-    row is ``sum_k index_k * stride_k``. So the row is one sum over *all* cut points of
-    all variables: ``sum_{k, j} stride_k [x_k >= c_kj]``, a comparison of the observations
-    against one row of cut points followed by a matrix-vector product. That is branch-free,
-    and on fresh observations several times faster than a binary search per variable (which
-    mispredicts about half of its branches).
+    A state variable's bin index is the number of cut points at or below its value, and the row
+    is ``sum_k index_k * stride_k``: the sum of the strides of all the cut points the values
+    have reached. The compiled loop :func:`helpers._kernels.rows_of` adds them up, with each
+    group's cut points (all variables together) taken from one concatenated array.
     """
 
     def __init__(self, population: _Population, owners: np.ndarray) -> None:
-        self.base = population.offset[owners]
-        groups = population.group_of[owners]
-        # Per group of envs: (their positions, or None for all; the state variable of each
-        # cut point; the cut points as float64 and as float32; the weight (stride) of each).
-        self.parts = []
-        for g, d in enumerate(population.groups):
-            where = np.flatnonzero(groups == g)
-            if len(where) == 0:
-                continue
-            columns = np.array([k for k, c in enumerate(d.cuts) for _ in c], dtype=np.intp)
-            cuts = np.concatenate(d.cuts) if len(columns) else np.zeros(0)
-            weights = np.concatenate([np.full(len(c), float(s)) for c, s in zip(d.cuts, d.strides, strict=True)])
-            self.parts.append(
-                (
-                    None if len(where) == len(owners) else where,
-                    columns,
-                    cuts,
-                    _float32_ceiling(cuts),
-                    weights,
-                    # float32 sums of whole numbers are exact below 2**24.
-                    weights.astype(np.float32) if d.n_states <= 2**24 else None,
-                )
-            )
+        self.base = population.offset[owners].astype(np.int64)
+        self.group = population.group_of[owners].astype(np.int64)
+        columns, cuts, strides, start, stop = [], [], [], [], []
+        for d in population.groups:
+            start.append(len(cuts))
+            for k, (c, stride) in enumerate(zip(d.cuts, d.strides, strict=True)):
+                columns += [k] * len(c)
+                cuts += c.tolist()
+                strides += [stride] * len(c)
+            stop.append(len(cuts))
+        self.columns = np.array(columns, dtype=np.int64)
+        self.cuts = np.array(cuts, dtype=np.float64)
+        self.strides = np.array(strides, dtype=np.int64)
+        self.start = np.array(start, dtype=np.int64)
+        self.stop = np.array(stop, dtype=np.int64)
+        self._rows_of = _compiled().rows_of
 
-    def __call__(self, obs: np.ndarray) -> np.ndarray:
-        rows = self.base
-        for where, columns, cuts, cuts32, weights, weights32 in self.parts:
-            if len(columns) == 0:
-                continue
-            part = obs if where is None else obs[where]
-            if part.dtype == np.float32 and weights32 is not None:
-                # For a float32 x, x >= c exactly when x >= the smallest float32 >= c, so the
-                # float32 comparison gives the same bins as float64.
-                flat = weights32 @ (part.T[columns] >= cuts32[:, None]).astype(np.float32)
-            else:
-                flat = weights @ (part.T[columns] >= cuts[:, None]).astype(np.float64)
-            flat = flat.astype(np.int64)
-            if where is None:
-                rows = rows + flat
-            else:
-                rows = rows.copy() if rows is self.base else rows
-                rows[where] += flat
-        return rows
-
-
-def _float32_ceiling(values: np.ndarray) -> np.ndarray:
-    """The smallest float32 at or above each float64 value."""
-    rounded = values.astype(np.float32)
-    below = rounded.astype(np.float64) < values
-    return np.where(below, np.nextafter(rounded, np.float32(np.inf)), rounded).astype(np.float32)
+    def __call__(self, obs: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        out = np.empty(len(self.base), dtype=np.int64) if out is None else out
+        self._rows_of(obs, self.base, self.group, self.start, self.stop, self.columns, self.cuts, self.strides, out)
+        return out
 
 
 @dataclass(frozen=True)
@@ -329,30 +307,26 @@ def train_agents(
             f"the vectorized trainer supports two actions; {first.env_id} has {env.single_action_space.n}."
         )
 
+    kernels = _compiled()
     population = _Population(configs)
-    q_flat = population.q.reshape(-1)
-    # The same memory seen as one complex number per row, Q(s, 0) + i Q(s, 1): reading a row's
-    # two values is then one gather instead of two.
-    q_pairs = population.q.view(np.complex128).reshape(-1)
+    q_flat = population.q.reshape(-1)  # Q(s, a) of row r at 2 r + a
     rows_of = population.rows_for(np.arange(n))
 
-    # Per-agent hyperparameters as arrays; the schedules are applied to the members of each.
+    # Per-agent hyperparameters and schedules as arrays, for the compiled loops.
     eps = np.array([c.epsilon for c in configs])
     alpha = np.array([c.learning_rate for c in configs])
     gamma = np.array([c.gamma for c in configs])
-    tie_random = population.tie_random
     distinct = {id(c): c for c in configs}  # most runs share one config object
     eps_of = {k: c.make_epsilon_schedule() for k, c in distinct.items()}
     alpha_of = {k: c.make_learning_rate_schedule() for k, c in distinct.items()}
-    eps_groups = _schedule_groups([eps_of[id(c)] for c in configs])
-    alpha_groups = _schedule_groups([alpha_of[id(c)] for c in configs])
+    eps_kind, eps_a, eps_b = kernels.schedule_codes([eps_of[id(c)] for c in configs])
+    alpha_kind, alpha_a, alpha_b = kernels.schedule_codes([alpha_of[id(c)] for c in configs])
     # Each agent's own stream of uniform numbers, read in order: agent i's k-th decision uses
     # numbers 2k and 2k + 1 of default_rng(seeds[i]), as QLearningAgent.choose_action does.
     generators = [np.random.default_rng(s) for s in seeds]
     uniforms = np.stack([g.random(_BLOCK) for g in generators])
-    # Seen as complex numbers, each decision's pair (u, v) is one element: u + i v.
-    pairs = uniforms.view(np.complex128).reshape(-1)
-    read = np.arange(n) * (_BLOCK // 2)  # position in ``pairs`` of each agent's next unread pair
+    uniforms_flat = uniforms.reshape(-1)
+    read = np.arange(n) * _BLOCK  # position in uniforms_flat of each agent's next unread number
     since_refill = 0
 
     steps = np.zeros(n, dtype=np.int64)
@@ -361,75 +335,55 @@ def train_agents(
     steps_to_solve = np.full(n, np.nan)
     evaluations = 0
     evaluation_steps = 0
-    needs_reset = np.zeros(n, dtype=bool)
-    resetting = False
-    everyone = np.ones(n, dtype=bool)
-    all_random = bool(tie_random.all())
+    acting = np.ones(n, dtype=bool)  # False for an agent whose env is in its autoreset step
+    action = np.zeros(n, dtype=np.int64)
+    next_rows = np.empty(n, dtype=np.int64)
+    ended = np.empty(n, dtype=np.int64)
     bar = _bar(training_steps, progress)
     evaluation_time = 0.0
     start = time.perf_counter()
     obs, _ = env.reset(seed=seeds[0])
     rows = rows_of(obs)
     vector_step = 0
+    within = n
     try:
-        while True:
-            # An agent's steps never exceed the vector steps, so nobody can be out of budget
-            # before training_steps vector steps: skip the check until then.
-            if vector_step >= training_steps:
-                active = steps < training_steps
-                if not active.any():
-                    break
-            else:
-                active = everyone
-            # --- choose. An autoreset step ignores the action, so those agents draw nothing.
-            # (`resetting` says whether any agent is in one: often none is, and then the
-            # masks below are not needed.)
-            acts = ~needs_reset if resetting else everyone
-            drawn = pairs[read]
-            u, v = drawn.real, drawn.imag
-            read += acts
-            since_refill += 1
-            now = q_pairs[rows]
-            q0, q1 = now.real, now.imag
-            # Explore when u < epsilon; then, or on a tie between the two actions, v picks the
-            # action: int(v * 2) is 1 exactly when v >= 0.5. Otherwise the better action.
-            tie = q1 == q0 if all_random else (q1 == q0) & tie_random
-            action = np.where((u < eps) | tie, v >= 0.5, q1 > q0).view(np.int8)  # True/False as 1/0
-
+        while within:
+            # Choose (an agent in the autoreset step draws nothing: the env ignores its action),
+            # step every env, and learn from the real transitions of agents within budget.
+            kernels.choose(q_flat, rows, uniforms_flat, read, acting, eps, population.tie_random, action)
             obs, reward, terminated, truncated, _ = env.step(action)
-            next_rows = rows_of(obs)
-
-            # --- learn, from real transitions of agents still within their budget.
-            learn = acts if active is everyone else acts & active
-            following = q_pairs[next_rows]
-            best_next = np.maximum(following.real, following.imag)
-            target = np.where(terminated, reward, reward + gamma * best_next)
-            cell = rows * 2 + action  # Q(s, a) sits at 2 * row + a of the flat table
-            old = q_flat[cell]
-            new = old + alpha * (target - old)
-            q_flat[cell] = new if learn is everyone else np.where(learn, new, old)
-            steps += learn
-            total_return += reward
+            rows_of(obs, out=next_rows)
+            count, within = kernels.learn(
+                q_flat,
+                rows,
+                next_rows,
+                action,
+                reward,
+                terminated,
+                truncated,
+                acting,
+                training_steps,
+                steps,
+                total_return,
+                alpha,
+                gamma,
+                eps,
+                eps_kind,
+                eps_a,
+                eps_b,
+                alpha_kind,
+                alpha_a,
+                alpha_b,
+                ended,
+            )
+            if count:
+                who = ended[:count].copy()
+                logs.append((who, total_return[who], steps[who]))
+            rows, next_rows = next_rows, rows
             vector_step += 1
 
-            # --- episode ends: log, then decay epsilon and alpha of the agents that finished.
-            done = terminated | truncated
-            ended = np.flatnonzero(done)
-            resetting = len(ended) > 0
-            if resetting:
-                finished = done if active is everyone else done & active
-                if active is not everyone:
-                    ended = np.flatnonzero(finished)
-                if len(ended):
-                    logs.append((ended, total_return[ended], steps[ended]))
-                    for schedule, members in eps_groups:
-                        schedule.apply(eps, finished if members is None else finished & members)
-                    for schedule, members in alpha_groups:
-                        schedule.apply(alpha, finished if members is None else finished & members)
-            needs_reset = done
-            rows = next_rows
-
-            if since_refill == _BLOCK // 2 - 1:  # the next pair would run past a block
+            since_refill += 1
+            if since_refill == _BLOCK // 2 - 1:  # the next decision would run past a block
                 _refill(uniforms, read, generators)
                 since_refill = 0
             if bar is not None and vector_step % 500 == 0:
@@ -583,7 +537,7 @@ def _play(
     rows_of = population.rows_for(agents[owner])
     tie_random = population.tie_random[agents[owner]]
     ties = np.random.default_rng(seed)
-    q_pairs = population.q.view(np.complex128).reshape(-1)  # Q(s, 0) + i Q(s, 1), as in training
+    q_pairs = population.q.view(np.complex128).reshape(-1)  # Q(s, 0) + i Q(s, 1): a row in one gather
     returns = np.zeros(m * episodes)
     running = np.ones(m * episodes, dtype=bool)
     failed = shortfall > allowed
@@ -613,35 +567,18 @@ def _play(
     return returns.reshape(m, episodes), failed, env_steps
 
 
-def _schedule_groups(schedules: list) -> list[tuple[object, np.ndarray | None]]:
-    """Agents grouped by schedule: ``(schedule, member mask or None for everyone)``; None skipped."""
-    members: dict[object, list[int]] = {}
-    for i, schedule in enumerate(schedules):
-        if schedule is not None:
-            members.setdefault(schedule, []).append(i)
-    if len(members) == 1 and len(next(iter(members.values()))) == len(schedules):
-        return [(next(iter(members)), None)]
-    groups = []
-    for schedule, who in members.items():
-        mask = np.zeros(len(schedules), dtype=bool)
-        mask[who] = True
-        groups.append((schedule, mask))
-    return groups
-
-
 def _refill(uniforms: np.ndarray, read: np.ndarray, generators: list[np.random.Generator]) -> None:
     """Move each agent's unread numbers to the front of its block and draw the rest anew.
 
-    ``read[i]`` counts pairs from the start of all blocks: agent i's block starts at pair
-    ``i * block / 2``.
+    ``read[i]`` counts from the start of all blocks: agent i's block starts at ``i * block``.
     """
     block = uniforms.shape[1]
     for i, generator in enumerate(generators):
-        used = 2 * (int(read[i]) - i * (block // 2))
+        used = int(read[i]) - i * block
         if used:
             uniforms[i, : block - used] = uniforms[i, used:]
             uniforms[i, block - used :] = generator.random(used)
-        read[i] = i * (block // 2)
+        read[i] = i * block
 
 
 def _split_logs(logs, n: int) -> tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...]]:

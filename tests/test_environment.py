@@ -34,7 +34,8 @@ def test_binder_pins_the_same_versions():
 
 
 def test_the_course_packages_are_pinned():
-    required = {"gymnasium", "numpy", "matplotlib", "jupyterlab", "ipywidgets", "ipykernel", "nbval", "pytest", "tqdm"}
+    required = {"gymnasium", "numpy", "scipy", "numba", "matplotlib", "jupyterlab", "ipywidgets", "ipykernel"}
+    required |= {"nbval", "pytest", "tqdm"}
     assert required <= set(pins(ROOT / "requirements.txt"))
     assert "gymnasium[classic-control]==" in (ROOT / "requirements.txt").read_text()
 
