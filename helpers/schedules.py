@@ -45,10 +45,6 @@ class SourceDecay:
     def __call__(self, value: float) -> float:
         return value * self.decay if value > self.minimum else value
 
-    def apply(self, values: np.ndarray, where: np.ndarray) -> None:
-        """The same rule, in place, on the entries of ``values`` where ``where`` is True (one per agent)."""
-        np.multiply(values, self.decay, out=values, where=where & (values > self.minimum))
-
 
 @dataclass(frozen=True)
 class ExponentialDecay:
@@ -67,11 +63,6 @@ class ExponentialDecay:
 
     def __call__(self, value: float) -> float:
         return max(self.floor, value * self.decay)
-
-    def apply(self, values: np.ndarray, where: np.ndarray) -> None:
-        """The same rule, in place, on the entries of ``values`` where ``where`` is True (one per agent)."""
-        np.multiply(values, self.decay, out=values, where=where)
-        np.maximum(values, self.floor, out=values, where=where)
 
 
 @dataclass(frozen=True)
@@ -98,12 +89,6 @@ class LinearDecay:
         # Repeated subtraction leaves rounding dust (1e-16 instead of 0 after ``steps`` calls):
         # snap to the end once within a millionth of a step of it.
         return self.end if nxt <= self.end + 1e-6 * step else nxt
-
-    def apply(self, values: np.ndarray, where: np.ndarray) -> None:
-        """The same rule, in place, on the entries of ``values`` where ``where`` is True (one per agent)."""
-        step = (self.start - self.end) / self.steps
-        np.subtract(values, step, out=values, where=where)
-        np.copyto(values, self.end, where=where & (values <= self.end + 1e-6 * step))
 
 
 Schedule = SourceDecay | ExponentialDecay | LinearDecay
