@@ -154,6 +154,11 @@ def seed_band(
     return np.arange(w, n + 1), curves, curves.mean(axis=0), (low, high)
 
 
+def _setting_colour(i: int) -> str:
+    """The colour of setting number ``i`` on a comparison plot: Okabe-Ito, blue and vermilion first."""
+    return OKABE_ITO[(5, 6, 3, 1, 7, 2, 0)[i % 7]]
+
+
 def _bootstrap_band(curves: np.ndarray, *, seed: int, resamples: int) -> tuple[np.ndarray, np.ndarray]:
     """2.5th and 97.5th percentiles of the mean of ``curves`` (rows: seeds) over bootstrap draws."""
     rng = np.random.default_rng(seed)
@@ -184,7 +189,7 @@ def plot_learning_curves(
     fig = Figure(figsize=(9, 4.5), layout="constrained")
     ax = fig.add_subplot()
     for i, (name, runs) in enumerate(settings.items()):
-        colour = OKABE_ITO[(5, 6, 3, 1, 7, 2, 0)[i % 7]]
+        colour = _setting_colour(i)
         episodes, curves, mean, (low, high) = seed_band(list(runs), window=window)
         ax.fill_between(episodes, low, high, color=colour, alpha=0.25, linewidth=0)
         ax.plot(episodes, mean, color=colour, linewidth=2, label=f"{name}: mean of {len(curves)} seeds, 95% band")
@@ -221,7 +226,7 @@ def plot_seed_curves(
     ax = fig.add_subplot()
     threshold = math.nan
     for i, (name, result) in enumerate(results.items()):
-        colour = OKABE_ITO[(5, 6, 3, 1, 7, 2, 0)[i % 7]]
+        colour = _setting_colour(i)
         steps, curves = result.curves(window)
         if result.n_agents >= 2:
             low, high = _bootstrap_band(curves, seed=0, resamples=1000)
@@ -259,7 +264,7 @@ def plot_solve_fraction(results: dict[str, MultiSeedResult], *, title: str = "Se
     fig = Figure(figsize=(9, 4.5), layout="constrained")
     ax = fig.add_subplot()
     for i, (name, result) in enumerate(results.items()):
-        colour = OKABE_ITO[(5, 6, 3, 1, 7, 2, 0)[i % 7]]
+        colour = _setting_colour(i)
         budget = int(result.training_steps.max())
         steps = np.linspace(0, budget, 201)
         solved = np.array([(result.steps_to_solve <= t).sum() for t in steps])

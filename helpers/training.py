@@ -404,12 +404,12 @@ def _as_policy(policy: QLearningAgent | Policy, env: gym.Env, ties: np.random.Ge
     return act
 
 
-def _progress_bar(total: int, description: str, enabled: bool):
+def _progress_bar(total: int, description: str, enabled: bool, unit: str = "ep"):
     if not enabled:
         return None
     from tqdm.auto import tqdm
 
-    return tqdm(total=total, desc=description, unit="ep", leave=False)
+    return tqdm(total=total, desc=description, unit=unit, leave=False)
 
 
 @dataclass(frozen=True)

@@ -14,7 +14,7 @@ Three things differ from a single environment:
   ``k + 1`` with reward 0. That is not a transition of the task, so the trainer neither learns
   from it nor counts it as a training step, and the agent draws no random number for it.
 * **Randomness.** Agent ``i`` explores with its own stream ``np.random.default_rng(seeds[i])``,
-  one uniform number per decision as :meth:`helpers.QLearningAgent.choose_action` draws it. The
+  two uniform numbers per decision as :meth:`helpers.QLearningAgent.choose_action` draws them. The
   starting states come from the vector environment's one generator, reset once with
   ``seed=seeds[0]``: a run is fixed by its list of seeds.
 * **Steps to solve.** Every ``eval_every`` steps each agent not yet solved plays 100 greedy
@@ -39,7 +39,7 @@ from helpers.agent import QLearningAgent
 from helpers.config import QLearningConfig
 from helpers.discretization import Discretizer
 from helpers.statistics import SeedStatistics, seed_statistics
-from helpers.training import EVALUATION_SEED_OFFSET
+from helpers.training import EVALUATION_SEED_OFFSET, _progress_bar, _threshold
 
 __all__ = ["MultiSeedResult", "evaluate_agents", "make_vector_env", "train_agents"]
 
@@ -85,8 +85,7 @@ class _Population:
     """The Q-tables of N agents in one array, and how each agent's observations become rows.
 
     Agent ``i`` owns rows ``offset[i] .. offset[i] + n_states[i] - 1`` of ``q`` (shape
-    ``(total rows, 2)``). Agents that share a discretizer are grouped, so a batch of
-    observations is discretized once per group, not once per agent.
+    ``(total rows, 2)``). Agents with the same bins share one discretizer (a group).
     """
 
     def __init__(self, configs: Sequence[QLearningConfig]) -> None:
@@ -108,6 +107,15 @@ class _Population:
         self.offset = np.concatenate(([0], np.cumsum(n_states)[:-1]))
         self.q = np.zeros((int(n_states.sum()), 2))
         self.n_states = n_states
+
+    @classmethod
+    def of(cls, result: MultiSeedResult) -> _Population:
+        """The population of a finished run, its Q-tables filled in."""
+        population = cls(result.configs)
+        for i, table in enumerate(result.q_tables):
+            start = int(population.offset[i])
+            population.q[start : start + table.size // 2] = table.reshape(-1, 2)
+        return population
 
     def rows_for(self, owners: np.ndarray) -> _RowMap:
         """How to turn observations of envs owned by ``owners[j]`` (agent numbers) into rows."""
@@ -274,8 +282,8 @@ def train_agents(
             ``training_steps``.
         seeds: One seed per agent; the number of seeds is the number of agents N.
         training_steps: Training steps per agent (autoreset steps not counted).
-        eval_every: Evaluate the agents not yet solved every this many steps (<= 2,000 keeps the
-            issue's promise); None evaluates only at the end.
+        eval_every: Evaluate the agents not yet solved every this many vector steps, so at most
+            this many of each agent's own training steps apart; None evaluates only at the end.
         eval_episodes: Greedy episodes per evaluation; the solved criterion needs 100.
         progress: Show a progress bar over training steps.
 
@@ -301,7 +309,7 @@ def train_agents(
     limit = spec.max_episode_steps if spec is not None and spec.max_episode_steps else None
     cap = first.max_steps if limit is None else min(first.max_steps, limit)
     env = make_vector_env(first.env_id, n, max_episode_steps=cap)
-    threshold = _threshold_of(env)
+    threshold = _threshold(env)
     if int(env.single_action_space.n) != 2:
         raise ValueError(
             f"the vectorized trainer supports two actions; {first.env_id} has {env.single_action_space.n}."
@@ -339,7 +347,7 @@ def train_agents(
     action = np.zeros(n, dtype=np.int64)
     next_rows = np.empty(n, dtype=np.int64)
     ended = np.empty(n, dtype=np.int64)
-    bar = _bar(training_steps, progress)
+    bar = _progress_bar(training_steps, "training (steps per agent)", progress, unit="step")
     evaluation_time = 0.0
     start = time.perf_counter()
     obs, _ = env.reset(seed=seeds[0])
@@ -448,10 +456,7 @@ def evaluate_agents(result: MultiSeedResult, *, episodes: int = 100, seed: int) 
         raise TypeError(f"result must be what train_agents returns, got {type(result).__name__}.")
     episodes = check_int("episodes", episodes, minimum=1)
     seed = check_seed("seed", seed)
-    population = _Population(result.configs)
-    for i, table in enumerate(result.q_tables):
-        start = int(population.offset[i])
-        population.q[start : start + table.size // 2] = table.reshape(-1, 2)
+    population = _Population.of(result)
     _, returns, _ = _evaluate(
         population, np.arange(result.n_agents), result.configs[0].env_id, episodes, seed, result.threshold, False
     )
@@ -630,17 +635,3 @@ def _check_configs(config, n: int) -> list[QLearningConfig]:
                 f"and max_steps; got {configs[0].env_id!r}/{configs[0].max_steps} and {c.env_id!r}/{c.max_steps}."
             )
     return configs
-
-
-def _threshold_of(env: gym.vector.VectorEnv) -> float:
-    spec = getattr(env.unwrapped, "spec", None)
-    value = getattr(spec, "reward_threshold", None)
-    return float(value) if value is not None else math.nan
-
-
-def _bar(total: int, enabled: bool):
-    if not enabled:
-        return None
-    from tqdm.auto import tqdm
-
-    return tqdm(total=total, desc="training (steps per agent)", unit="step", leave=False)

@@ -112,9 +112,7 @@ def test_steps_to_solve_are_at_evaluations_and_within_budget():
 
 def test_early_exit_never_changes_the_verdict():
     result = train_agents(get_preset("tuned"), range(30), training_steps=6000, eval_every=None)
-    population = _Population(result.configs)
-    for i, table in enumerate(result.q_tables):
-        population.q[population.offset[i] : population.offset[i] + table.size // 2] = table.reshape(-1, 2)
+    population = _Population.of(result)
     agents = np.arange(30)
     fast, _, fast_steps = _evaluate(population, agents, "CartPole-v1", 100, 42, 475.0, early_exit=True)
     full, returns, full_steps = _evaluate(population, agents, "CartPole-v1", 100, 42, 475.0, early_exit=False)
