@@ -30,6 +30,7 @@ from helpers.checks import (
     check_update_q_value,
     check_wilson_interval,
 )
+from helpers.claims import ClaimFailed, NotebookSettings
 from helpers.config import PRESETS, QLearningConfig, get_preset
 from helpers.discretization import SOURCE_HIGH, SOURCE_LOW, Discretizer, create_bins, discretize_state
 from helpers.persistence import load_agent, load_agent_info, save_agent
@@ -81,6 +82,7 @@ __all__ = [
     "SOURCE_HIGH",
     "SOURCE_LOW",
     "STATE_LABELS",
+    "ClaimFailed",
     "Discretizer",
     "Episode",
     "EpisodePlayer",
@@ -89,6 +91,7 @@ __all__ = [
     "ExponentialDecay",
     "LinearDecay",
     "MultiSeedResult",
+    "NotebookSettings",
     "QLearningAgent",
     "QLearningConfig",
     "QTableExplorer",

@@ -1,0 +1,258 @@
+"""Claims a notebook makes about its results: strict with its own settings, a note with yours.
+
+Every notebook that trains or measures something has one "what you may change" block, and the
+line after it records what the block holds::
+
+    # ---- what you may change ----------------------------------------------------------
+    config = get_preset("tuned")
+    SEED = 0
+    # -------------------------------------------------------------------------------------
+    settings = NotebookSettings("05_evaluation", config=config, SEED=SEED)
+
+``NotebookSettings`` compares those values with the ones the notebook ships with (kept below in
+``SHIPPED_SETTINGS``). Every statement about a result that depends on them then goes through
+:meth:`NotebookSettings.claim` instead of a bare ``assert``::
+
+    settings.claim(result.solved, "the agent solves CartPole-v1",
+                   f"greedy mean {result.mean_return:.1f}, threshold {result.threshold:g}")
+
+* With the shipped settings (every CI run, and ``make test`` always) a false claim fails loudly,
+  exactly like ``assert``: the course proves what it says.
+* Once a student has changed the settings, a false claim never stops the notebook. It prints one
+  plain line that names the claim and what was measured, and the cells after it still run.
+
+Checks of the helpers themselves (an update equals the hand computation, the vector env equals
+``gym.make``) are not claims about settings; notebooks keep plain ``assert`` for those.
+
+Taught in every notebook from 01 on; notebook 00 explains it to the student.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from helpers.config import PRESETS, SOURCE, TUNED, QLearningConfig
+
+__all__ = ["SHIPPED_SETTINGS", "STRICT_CLAIMS_VARIABLE", "ClaimFailed", "NotebookSettings"]
+
+#: When this environment variable is set to 1 (the test suite sets it, so ``make test`` always
+#: does), every claim is strict, and a notebook whose settings differ from its shipped ones stops
+#: at once: a run under test can never be lenient by accident.
+STRICT_CLAIMS_VARIABLE = "HELPERS_STRICT_CLAIMS"
+
+_TUNED_SCHEDULES = {
+    name: getattr(TUNED, name)
+    for name in (
+        "learning_rate",
+        "learning_rate_decay",
+        "learning_rate_min",
+        "epsilon_schedule",
+        "epsilon_decay",
+        "epsilon_min",
+    )
+}
+_LIVE_BINS = {"bin_layout": "uniform", "bins": TUNED.bins, "low": TUNED.low, "high": TUNED.high}
+
+#: What each notebook's "what you may change" block holds as the course ships it.
+SHIPPED_SETTINGS: dict[str, dict[str, Any]] = {
+    "01_environment": {"SEED": 0, "N_EPISODES": 1000, "LEAN_WEIGHT": 0.5},
+    "02_discretization": {"config": TUNED, "SEED": 0, "N_RANDOM_EPISODES": 1000, "N_GREEDY_EPISODES": 10},
+    "03_agent": {"SEED": 0},
+    "04_training": {"config": TUNED, "SEED": 0},
+    "05_evaluation": {"config": TUNED, "SEED": 0, "EXPLORATION_EPSILON": 0.1, "FRAMES_TO_SHOW": 6},
+    "06_visualizing": {
+        "config": TUNED,
+        "SEED": 0,
+        "SEEDS": (0, 1, 2, 3, 4),
+        "WINDOW": 20,
+        "WINDOWS_TO_COMPARE": (5, 20, 50),
+        "EPISODES_TO_WATCH": 5,
+    },
+    "07_complete_project": {"source": SOURCE, "tuned": TUNED, "SEEDS": (0, 1, 2)},
+    "08a_parameter_tuning": {
+        "SEEDS": range(100),
+        "BUDGET": 100_000,
+        "EVAL_EVERY": 2_000,
+        "SWEEP_SEEDS": range(20),
+    },
+    "09_common_issues": {
+        "source": SOURCE,
+        "tuned": TUNED,
+        "ABLATIONS": {
+            "random tie-breaks": SOURCE.replace(tie_break="random"),
+            "bins over the live region": SOURCE.replace(**_LIVE_BINS),
+            "500-step training episodes": SOURCE.replace(max_steps=TUNED.max_steps),
+        },
+        "SOURCE_SEEDS": (0, 1, 2),
+        "ABLATION_SEEDS": (0, 1),
+        "GAP_SEEDS": range(20),
+        "CHUNK": 10,
+        "VARIANCE_SEEDS": tuple(range(10)),
+        "VARIANCE_STEPS": 20_000,
+        "EVAL_EVERY": 500,
+    },
+    "10_conclusion": {"config": TUNED, "SEED": 0},
+}
+
+
+class ClaimFailed(AssertionError):
+    """A notebook's claim is false with the settings it ships with: the course is wrong somewhere."""
+
+
+def _strict_by_environment() -> bool:
+    return os.environ.get(STRICT_CLAIMS_VARIABLE, "") not in ("", "0")
+
+
+def _show(value: Any) -> str:
+    """A setting as short text: 0.1 rather than 0.1000000000000000055, a preset by its name."""
+    if isinstance(value, QLearningConfig):
+        for name, preset in PRESETS.items():
+            if value == preset:
+                return f'get_preset("{name}")'
+        return "a QLearningConfig"
+    if isinstance(value, float):
+        return f"{value:g}"
+    if isinstance(value, range):
+        return f"range({value.start}, {value.stop})" if value.step == 1 else repr(value)
+    if isinstance(value, tuple | list):
+        return "(" + ", ".join(_show(v) for v in value) + ("," if len(value) == 1 else "") + ")"
+    return repr(value)
+
+
+def _same(a: Any, b: Any) -> bool:
+    """Equal as settings: a list, a tuple and a range of the same numbers count as the same."""
+    sequences = (tuple, list, range, np.ndarray)
+    if isinstance(a, sequences) and isinstance(b, sequences):
+        a, b = list(a), list(b)
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
+    if isinstance(a, Mapping) and isinstance(b, Mapping):
+        return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
+    try:
+        return bool(a == b)
+    except (TypeError, ValueError):
+        return False
+
+
+def _differences(name: str, shipped: Any, yours: Any) -> list[str]:
+    """One short phrase per changed value, e.g. "SEED = 3 (shipped: 0)"."""
+    if _same(shipped, yours):
+        return []
+    if isinstance(shipped, QLearningConfig) and isinstance(yours, QLearningConfig):
+        changed = [
+            f"{name}.{f.name} = {_show(getattr(yours, f.name))} (shipped: {_show(getattr(shipped, f.name))})"
+            for f in dataclasses.fields(QLearningConfig)
+            if not _same(getattr(shipped, f.name), getattr(yours, f.name))
+        ]
+        return changed
+    if isinstance(shipped, Mapping) and isinstance(yours, Mapping):
+        out = [f"{name}[{key!r}] added" for key in yours if key not in shipped]
+        out += [f"{name}[{key!r}] removed" for key in shipped if key not in yours]
+        out += [f"{name}[{key!r}] changed" for key in shipped if key in yours and not _same(shipped[key], yours[key])]
+        return out
+    return [f"{name} = {_show(yours)} (shipped: {_show(shipped)})"]
+
+
+class NotebookSettings:
+    """The values of a notebook's "what you may change" block, and the claims that depend on them.
+
+    Created once per notebook, on the line after that block (every notebook from 01 on)::
+
+        settings = NotebookSettings("04_training", config=config, SEED=SEED)
+
+    Args:
+        notebook: The notebook's file name without ``.ipynb``, e.g. ``"04_training"``.
+        **values: Every value the block sets, by the name it has in the notebook.
+
+    It prints one line: whether these are the notebook's own settings (then every claim is
+    checked strictly) or which values you changed (then a false claim prints a note instead).
+    """
+
+    def __init__(self, notebook: str, **values: Any) -> None:
+        if notebook not in SHIPPED_SETTINGS:
+            raise ValueError(
+                f"no shipped settings are recorded for the notebook {notebook!r}; known: "
+                f"{', '.join(sorted(SHIPPED_SETTINGS))}."
+            )
+        shipped = SHIPPED_SETTINGS[notebook]
+        if set(values) != set(shipped):
+            missing, extra = sorted(set(shipped) - set(values)), sorted(set(values) - set(shipped))
+            raise TypeError(
+                f"NotebookSettings({notebook!r}, ...) must be given exactly the values of its settings block; "
+                + (f"missing {missing}" if missing else "")
+                + ("; " if missing and extra else "")
+                + (f"unexpected {extra}" if extra else "")
+                + "."
+            )
+        self.notebook = notebook
+        self.values = dict(values)
+        self.shipped = dict(shipped)
+        self.changes = [text for name in shipped for text in _differences(name, shipped[name], values[name])]
+        if self.changes and _strict_by_environment():
+            raise ClaimFailed(
+                f"{STRICT_CLAIMS_VARIABLE} is set (as under make test), so {notebook} must run with the settings "
+                f"it ships with, but: {'; '.join(self.changes)}."
+            )
+        print(self._banner())
+
+    @property
+    def as_shipped(self) -> bool:
+        """True when every value equals the one the notebook ships with."""
+        return not self.changes
+
+    @property
+    def strict(self) -> bool:
+        """True when a false claim stops the notebook: the shipped settings, or a run under test."""
+        return self.as_shipped or _strict_by_environment()
+
+    def _banner(self) -> str:
+        if self.as_shipped:
+            return "✓ The notebook's own settings: every claim below is checked."
+        return (
+            f"ⓘ Your settings: {'; '.join(self.changes)}. Claims that depend on them print a note, "
+            "instead of stopping the notebook, if your change gives another result."
+        )
+
+    def claim(self, holds: object, claim: str, measured: str = "", *, uses: str | None = None) -> bool:
+        """State a claim about a result that depends on the settings; return whether it holds.
+
+        Args:
+            holds: Whether the claim is true for this run (a bool, or NumPy's).
+            claim: The claim in words, stated positively: ``"the agent solves CartPole-v1"``.
+            measured: What was measured, to show when it does not hold:
+                ``"greedy mean 212.0, threshold 475"``.
+            uses: The name of a student's exercise function the result depends on (for example
+                ``"train_agent"``), when it does. Such a claim prints a note rather than stopping
+                the notebook outside a test run, since a right answer written differently from the
+                course's can give another, equally right, run.
+
+        Raises:
+            ClaimFailed: if the claim is false and the run is strict (the notebook's own settings
+                and no ``uses``, or any run under test).
+        """
+        if not isinstance(holds, bool | np.bool_):
+            raise TypeError(f"claim({claim!r}) needs True or False, got {holds!r} ({type(holds).__name__}).")
+        if holds:
+            return True
+        detail = f" ({measured})" if measured else ""
+        if _strict_by_environment() or (self.as_shipped and uses is None):
+            raise ClaimFailed(f"{claim}{detail}")
+        if not self.as_shipped:
+            print(
+                f"ⓘ With your settings this does not hold: {claim}{detail}. With the notebook's own settings it "
+                "does; this is what your change did."
+            )
+        else:
+            print(
+                f"ⓘ With your {uses} this does not hold: {claim}{detail}. It holds with the course's solution; "
+                f"your {uses} passed its check, so look at what it does differently."
+            )
+        return False
+
+    def __repr__(self) -> str:
+        state = "as shipped" if self.as_shipped else f"changed: {'; '.join(self.changes)}"
+        return f"NotebookSettings({self.notebook!r}, {state})"

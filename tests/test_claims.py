@@ -1,0 +1,109 @@
+"""Claims are strict with a notebook's own settings and print a note with a student's."""
+
+import pytest
+
+from helpers import PRESETS, ClaimFailed, NotebookSettings, get_preset
+from helpers.claims import SHIPPED_SETTINGS, STRICT_CLAIMS_VARIABLE
+
+
+@pytest.fixture
+def lenient(monkeypatch):
+    """A student's kernel: no strict variable in the environment."""
+    monkeypatch.delenv(STRICT_CLAIMS_VARIABLE, raising=False)
+
+
+def settings(**changes):
+    values = dict(SHIPPED_SETTINGS["05_evaluation"]) | changes
+    return NotebookSettings("05_evaluation", **values)
+
+
+def test_shipped_settings_are_strict(lenient, capsys):
+    s = settings()
+    assert s.as_shipped and s.strict
+    assert capsys.readouterr().out.startswith("✓ The notebook's own settings")
+    assert s.claim(True, "anything") is True
+    with pytest.raises(ClaimFailed, match=r"the agent solves CartPole-v1 \(greedy mean 212.0, threshold 475\)"):
+        s.claim(False, "the agent solves CartPole-v1", "greedy mean 212.0, threshold 475")
+
+
+def test_changed_settings_print_one_plain_note_and_go_on(lenient, capsys):
+    s = settings(SEED=3, config=get_preset("tuned").replace(episodes=100))
+    banner = capsys.readouterr().out
+    assert "SEED = 3 (shipped: 0)" in banner and "config.episodes = 100 (shipped: 200)" in banner
+    assert not s.as_shipped and not s.strict
+    assert s.claim(False, "the agent solves CartPole-v1", "greedy mean 212.0, threshold 475") is False
+    out = capsys.readouterr().out
+    assert out.count("\n") == 1 and out.startswith("ⓘ With your settings this does not hold")
+    assert "the agent solves CartPole-v1 (greedy mean 212.0, threshold 475)" in out
+    assert "notebook's own settings" in out and "Traceback" not in out
+
+
+def test_a_run_under_test_is_never_lenient(monkeypatch):
+    monkeypatch.setenv(STRICT_CLAIMS_VARIABLE, "1")
+    with pytest.raises(ClaimFailed, match=r"must run with the settings it ships with.*SEED = 3"):
+        settings(SEED=3)
+    s = settings()
+    with pytest.raises(ClaimFailed):
+        s.claim(False, "a claim on the student's function", uses="train_agent")
+
+
+def test_a_claim_on_the_students_function_is_a_note_outside_tests(lenient, capsys):
+    s = settings()
+    assert s.claim(False, "the returns climb", "21.0 then 20.0", uses="train_agent") is False
+    out = capsys.readouterr().out.splitlines()[-1]
+    assert out.startswith("ⓘ With your train_agent this does not hold: the returns climb (21.0 then 20.0)")
+
+
+def test_the_other_preset_is_named_and_equal_sequences_are_the_same(lenient, capsys):
+    s = NotebookSettings("07_complete_project", source=PRESETS["source"], tuned=PRESETS["source"], SEEDS=[0, 1, 2])
+    banner = capsys.readouterr().out
+    assert [c.split(" (shipped")[0] for c in s.changes] == [
+        f"tuned.{name} = {value}"
+        for name, value in (
+            ("bin_layout", "'source'"),
+            ("bins", "(10, 10, 10, 10)"),
+            ("low", "(-4.8, -4, -0.418, -4)"),
+            ("high", "(4.8, 4, 0.418, 4)"),
+            ("learning_rate", "0.1"),
+            ("learning_rate_decay", "1"),
+            ("gamma", "0.99"),
+            ("epsilon_schedule", "'source'"),
+            ("epsilon_decay", "0.995"),
+            ("tie_break", "'first'"),
+            ("episodes", "2000"),
+            ("max_steps", "200"),
+        )
+    ], "the list (0, 1, 2) given as [0, 1, 2] is no change"
+    assert "tuned.episodes = 2000 (shipped: 200)" in banner
+
+
+def test_a_dict_of_variants_reports_what_was_added(lenient):
+    shipped = SHIPPED_SETTINGS["09_common_issues"]
+    ablations = dict(shipped["ABLATIONS"]) | {"more bins": get_preset("source").replace(bins=(20, 20, 20, 20))}
+    s = NotebookSettings("09_common_issues", **(dict(shipped) | {"ABLATIONS": ablations}))
+    assert s.changes == ["ABLATIONS['more bins'] added"]
+
+
+def test_bad_use_is_a_plain_error(lenient):
+    with pytest.raises(ValueError, match="no shipped settings are recorded for the notebook '99_x'"):
+        NotebookSettings("99_x", SEED=0)
+    with pytest.raises(TypeError, match=r"missing \['EXPLORATION_EPSILON', 'FRAMES_TO_SHOW'\]; unexpected \['seed'\]"):
+        NotebookSettings("05_evaluation", config=get_preset("tuned"), SEED=0, seed=1)
+    with pytest.raises(TypeError, match="needs True or False"):
+        settings().claim([True], "a list is not a verdict")
+
+
+def test_every_notebook_with_a_settings_block_is_recorded():
+    from pathlib import Path
+
+    import nbformat
+
+    for path in sorted((Path(__file__).resolve().parents[1] / "notebooks").glob("*.ipynb")):
+        nb = nbformat.read(path, as_version=4)
+        blocks = [c for c in nb.cells if c.cell_type == "code" and "what you may change" in c.source]
+        if path.stem == "00_introduction":
+            assert not blocks
+            continue
+        assert len(blocks) == 1, f"{path.name}: exactly one 'what you may change' block"
+        assert f'NotebookSettings("{path.stem}"' in blocks[0].source, f"{path.name}: the block records its values"
+        assert path.stem in SHIPPED_SETTINGS
