@@ -143,6 +143,8 @@ def _differences(name: str, shipped: Any, yours: Any) -> list[str]:
     if _same(shipped, yours):
         return []
     if isinstance(shipped, QLearningConfig) and isinstance(yours, QLearningConfig):
+        if any(yours == preset for preset in PRESETS.values()):  # another preset: say which, not every field
+            return [f"{name} = {_show(yours)} (shipped: {_show(shipped)})"]
         changed = [
             f"{name}.{f.name} = {_show(getattr(yours, f.name))} (shipped: {_show(getattr(shipped, f.name))})"
             for f in dataclasses.fields(QLearningConfig)

@@ -56,25 +56,15 @@ def test_a_claim_on_the_students_function_is_a_note_outside_tests(lenient, capsy
 
 def test_the_other_preset_is_named_and_equal_sequences_are_the_same(lenient, capsys):
     s = NotebookSettings("07_complete_project", source=PRESETS["source"], tuned=PRESETS["source"], SEEDS=[0, 1, 2])
-    banner = capsys.readouterr().out
-    assert [c.split(" (shipped")[0] for c in s.changes] == [
-        f"tuned.{name} = {value}"
-        for name, value in (
-            ("bin_layout", "'source'"),
-            ("bins", "(10, 10, 10, 10)"),
-            ("low", "(-4.8, -4, -0.418, -4)"),
-            ("high", "(4.8, 4, 0.418, 4)"),
-            ("learning_rate", "0.1"),
-            ("learning_rate_decay", "1"),
-            ("gamma", "0.99"),
-            ("epsilon_schedule", "'source'"),
-            ("epsilon_decay", "0.995"),
-            ("tie_break", "'first'"),
-            ("episodes", "2000"),
-            ("max_steps", "200"),
-        )
-    ], "the list (0, 1, 2) given as [0, 1, 2] is no change"
-    assert "tuned.episodes = 2000 (shipped: 200)" in banner
+    assert s.changes == ['tuned = get_preset("source") (shipped: get_preset("tuned"))'], "[0, 1, 2] is (0, 1, 2)"
+    s = NotebookSettings(
+        "07_complete_project",
+        source=PRESETS["source"],
+        tuned=PRESETS["tuned"].replace(episodes=150, gamma=0.99),
+        SEEDS=range(3),
+    )
+    assert s.changes == ["tuned.gamma = 0.99 (shipped: 0.995)", "tuned.episodes = 150 (shipped: 200)"]
+    assert "tuned.gamma = 0.99 (shipped: 0.995); tuned.episodes = 150 (shipped: 200)" in capsys.readouterr().out
 
 
 def test_a_dict_of_variants_reports_what_was_added(lenient):

@@ -61,6 +61,21 @@ CHANGES = [
         (("N_EPISODES = 1000", "N_EPISODES = 10"), ("SEED = 0", "SEED = 5")),
     ),
     Change("01_environment", "another seed", (("SEED = 0", "SEED = 123"),)),
+    # 02: the weaker agent its settings block suggests, the other preset, another seed, fewer episodes.
+    Change(
+        "02_discretization",
+        "a weaker agent",
+        (('config = get_preset("tuned")', 'config = get_preset("tuned").replace(episodes=100)'),),
+    ),
+    Change(
+        "02_discretization", "the source preset", (('config = get_preset("tuned")', 'config = get_preset("source")'),)
+    ),
+    Change("02_discretization", "another seed", (("SEED = 0", "SEED = 11"),)),
+    Change(
+        "02_discretization",
+        "few episodes watched",
+        (("N_RANDOM_EPISODES = 1000", "N_RANDOM_EPISODES = 20"), ("N_GREEDY_EPISODES = 10", "N_GREEDY_EPISODES = 1")),
+    ),
 ]
 
 
