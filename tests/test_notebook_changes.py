@@ -61,6 +61,9 @@ CHANGES = [
         (("N_EPISODES = 1000", "N_EPISODES = 10"), ("SEED = 0", "SEED = 5")),
     ),
     Change("01_environment", "another seed", (("SEED = 0", "SEED = 123"),)),
+    # 03: its one setting, the seed.
+    Change("03_agent", "seed 1", (("SEED = 0", "SEED = 1"),)),
+    Change("03_agent", "seed 42", (("SEED = 0", "SEED = 42"),)),
     # 02: the weaker agent its settings block suggests, the other preset, another seed, fewer episodes.
     Change(
         "02_discretization",
