@@ -64,6 +64,44 @@ CHANGES = [
     # 03: its one setting, the seed.
     Change("03_agent", "seed 1", (("SEED = 0", "SEED = 1"),)),
     Change("03_agent", "seed 42", (("SEED = 0", "SEED = 42"),)),
+    # 04: its settings block's example, the explorer's two questions, and changes of our own.
+    Change(
+        "04_training",
+        "more episodes, slower decay",
+        (("SEED = 0", "config = config.replace(episodes=500, epsilon_decay=0.99)\nSEED = 0"),),
+    ),
+    Change(
+        "04_training",
+        "explorer: epsilon floor 0.1",
+        append="explorer = TrainingExplorer(config, seed=SEED)\nexplorer.epsilon_min.value = 0.1\n"
+        "explorer.train(background=False)\nprint(explorer.result.evaluation)",
+        changes_settings=False,
+    ),
+    Change(
+        "04_training",
+        "explorer: 20 pole-angle bins",
+        append="explorer = TrainingExplorer(config, seed=SEED)\nexplorer.bins[2].value = 20\n"
+        "explorer.train(background=False)\nprint(explorer.result.evaluation)",
+        changes_settings=False,
+    ),
+    Change("04_training", "another seed", (("SEED = 0", "SEED = 3"),)),
+    Change("04_training", "the source preset", (('config = get_preset("tuned")', 'config = get_preset("source")'),)),
+    Change(
+        "04_training",
+        "few episodes",
+        (('config = get_preset("tuned")', 'config = get_preset("tuned").replace(episodes=30)'),),
+    ),
+    Change(
+        "04_training",
+        "linear schedule, no discount",
+        (
+            (
+                'config = get_preset("tuned")',
+                'config = get_preset("tuned").replace(epsilon_schedule="linear", epsilon_decay_episodes=150, '
+                "gamma=1.0)",
+            ),
+        ),
+    ),
     # 02: the weaker agent its settings block suggests, the other preset, another seed, fewer episodes.
     Change(
         "02_discretization",
