@@ -102,6 +102,19 @@ CHANGES = [
             ),
         ),
     ),
+    # 05: the half-trained agent its settings block suggests, and changes of our own.
+    Change(
+        "05_evaluation",
+        "a half-trained agent",
+        (('config = get_preset("tuned")', 'config = get_preset("tuned").replace(episodes=100)'),),
+    ),
+    Change("05_evaluation", "the source preset", (('config = get_preset("tuned")', 'config = get_preset("source")'),)),
+    Change("05_evaluation", "another seed", (("SEED = 0", "SEED = 8"),)),
+    Change(
+        "05_evaluation",
+        "no exploration, one frame",
+        (("EXPLORATION_EPSILON = 0.1", "EXPLORATION_EPSILON = 0.0"), ("FRAMES_TO_SHOW = 6", "FRAMES_TO_SHOW = 1")),
+    ),
     # 02: the weaker agent its settings block suggests, the other preset, another seed, fewer episodes.
     Change(
         "02_discretization",
