@@ -115,6 +115,28 @@ CHANGES = [
         "no exploration, one frame",
         (("EXPLORATION_EPSILON = 0.1", "EXPLORATION_EPSILON = 0.0"), ("FRAMES_TO_SHOW = 6", "FRAMES_TO_SHOW = 1")),
     ),
+    # 06: its settings block's suggestion, "change SEED and compare", and changes of our own.
+    Change(
+        "06_visualizing",
+        "a slower decay",
+        (('config = get_preset("tuned")', 'config = get_preset("tuned").replace(epsilon_decay=0.99)'),),
+    ),
+    Change("06_visualizing", "a seed among SEEDS", (("SEED = 0", "SEED = 2"),)),
+    Change(
+        "06_visualizing",
+        "a seed outside SEEDS, one seed",
+        (("SEED = 0", "SEED = 9"), ("SEEDS = (0, 1, 2, 3, 4)", "SEEDS = (7,)")),
+    ),
+    Change("06_visualizing", "the source preset", (('config = get_preset("tuned")', 'config = get_preset("source")'),)),
+    Change(
+        "06_visualizing",
+        "other windows, one episode watched",
+        (
+            ("WINDOW = 20", "WINDOW = 300"),
+            ("WINDOWS_TO_COMPARE = (5, 20, 50)", "WINDOWS_TO_COMPARE = (10, 40)"),
+            ("EPISODES_TO_WATCH = 5", "EPISODES_TO_WATCH = 1"),
+        ),
+    ),
     # 02: the weaker agent its settings block suggests, the other preset, another seed, fewer episodes.
     Change(
         "02_discretization",
