@@ -73,7 +73,13 @@ SHIPPED_SETTINGS: dict[str, dict[str, Any]] = {
         "WINDOWS_TO_COMPARE": (5, 20, 50),
         "EPISODES_TO_WATCH": 5,
     },
-    "07_complete_project": {"source": SOURCE, "tuned": TUNED, "SEEDS": (0, 1, 2)},
+    "07_complete_project": {
+        "source": SOURCE,
+        "tuned": TUNED,
+        "SEEDS": (0, 1, 2),
+        "BAND_SEEDS": range(20),
+        "BAND_BUDGET": 50_000,
+    },
     "08a_parameter_tuning": {
         "SEEDS": range(100),
         "BUDGET": 100_000,

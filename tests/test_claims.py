@@ -55,13 +55,17 @@ def test_a_claim_on_the_students_function_is_a_note_outside_tests(lenient, capsy
 
 
 def test_the_other_preset_is_named_and_equal_sequences_are_the_same(lenient, capsys):
-    s = NotebookSettings("07_complete_project", source=PRESETS["source"], tuned=PRESETS["source"], SEEDS=[0, 1, 2])
+    bands = {"BAND_SEEDS": range(20), "BAND_BUDGET": 50_000}
+    s = NotebookSettings(
+        "07_complete_project", source=PRESETS["source"], tuned=PRESETS["source"], SEEDS=[0, 1, 2], **bands
+    )
     assert s.changes == ['tuned = get_preset("source") (shipped: get_preset("tuned"))'], "[0, 1, 2] is (0, 1, 2)"
     s = NotebookSettings(
         "07_complete_project",
         source=PRESETS["source"],
         tuned=PRESETS["tuned"].replace(episodes=150, gamma=0.99),
         SEEDS=range(3),
+        **bands,
     )
     assert s.changes == ["tuned.gamma = 0.99 (shipped: 0.995)", "tuned.episodes = 150 (shipped: 200)"]
     assert "tuned.gamma = 0.99 (shipped: 0.995); tuned.episodes = 150 (shipped: 200)" in capsys.readouterr().out

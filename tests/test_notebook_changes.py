@@ -137,6 +137,59 @@ CHANGES = [
             ("EPISODES_TO_WATCH = 5", "EPISODES_TO_WATCH = 1"),
         ),
     ),
+    # 07: its settings block's and its Try it's suggestions, and changes of our own.
+    Change(
+        "07_complete_project",
+        "tuned with fewer episodes",
+        (('tuned = get_preset("tuned")', 'tuned = get_preset("tuned").replace(episodes=150)'),),
+    ),
+    Change(
+        "07_complete_project",
+        "tuned with far fewer episodes",
+        (('tuned = get_preset("tuned")', 'tuned = get_preset("tuned").replace(episodes=60)'),),
+    ),
+    Change(
+        "07_complete_project",
+        "tuned with the source's cap",
+        (('tuned = get_preset("tuned")', 'tuned = get_preset("tuned").replace(max_steps=200)'),),
+    ),
+    Change(
+        "07_complete_project",
+        "tuned with the source's ties",
+        (('tuned = get_preset("tuned")', 'tuned = get_preset("tuned").replace(tie_break="first")'),),
+    ),
+    Change("07_complete_project", "other and more seeds", (("SEEDS = (0, 1, 2)", "SEEDS = (10, 11, 12, 13)"),)),
+    Change(
+        "07_complete_project",
+        "the source preset twice",
+        (('tuned = get_preset("tuned")', 'tuned = get_preset("source")'),),
+    ),
+    Change(
+        "07_complete_project",
+        "small bands",
+        (("BAND_SEEDS = range(20)", "BAND_SEEDS = range(5)"), ("BAND_BUDGET = 50_000", "BAND_BUDGET = 1_000")),
+    ),
+    Change(
+        "07_complete_project",
+        "save and load the source agent",
+        append="source_run = results['source'][0]\n"
+        "save_agent(source_run.agent, folder / 'source_again', config=source)\n"
+        "again = evaluate(env, load_agent(folder / 'source_again'), episodes=source_run.evaluation.episodes,\n"
+        "                 seed=source_run.evaluation.first_seed)\n"
+        "print(again.mean_return, source_run.evaluation.mean_return)",
+        changes_settings=False,
+    ),
+    Change(
+        "07_complete_project",
+        "the source preset from a terminal",
+        append="out = folder / 'runs' / 'source-0'\n"
+        "run = ['run', '--preset', 'source', '--seed', '0', '--out', str(out)]\n"
+        "for args in (run, ['evaluate', str(out / 'agent')]):\n"
+        "    done = subprocess.run([sys.executable, '-m', 'helpers', *args], capture_output=True, text=True)\n"
+        "    assert done.returncode == 0, done.stderr\n"
+        "    print(done.stdout)",
+        changes_settings=False,
+    ),
     # 02: the weaker agent its settings block suggests, the other preset, another seed, fewer episodes.
     Change(
         "02_discretization",
