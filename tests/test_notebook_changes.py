@@ -190,6 +190,19 @@ CHANGES = [
         "    print(done.stdout)",
         changes_settings=False,
     ),
+    # 10: its Try it's suggestions.
+    Change("10_conclusion", "another seed", (("SEED = 0", "SEED = 4"),)),
+    Change("10_conclusion", "the source preset", (('config = get_preset("tuned")', 'config = get_preset("source")'),)),
+    Change(
+        "10_conclusion",
+        "help and the terminal",
+        append="import subprocess\nimport sys\nimport tempfile\n\nhelp(run_experiment)\n"
+        "with tempfile.TemporaryDirectory() as out:\n"
+        "    done = subprocess.run([sys.executable, '-m', 'helpers', 'run', '--preset', 'tuned', '--seed', '0',\n"
+        "                           '--out', out], capture_output=True, text=True)\n"
+        "assert done.returncode == 0, done.stderr\nprint(done.stdout)",
+        changes_settings=False,
+    ),
     # 02: the weaker agent its settings block suggests, the other preset, another seed, fewer episodes.
     Change(
         "02_discretization",
