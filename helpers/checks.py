@@ -6,7 +6,12 @@ Each exercise cell defines a function; the cell after it calls the matching chec
 * tries the function on many cases, compared with an independent reference, so that any correct
   implementation passes (``np.searchsorted`` instead of ``np.digitize``, a loop instead of
   vectorized code, another valid tie-break);
-* recognises the common mistakes and names them in plain words;
+* recognises the common mistakes and names them in plain words, pointing at the idea rather
+  than writing the answer;
+* runs loops on test environments that count their steps, so that a loop which never stops is
+  stopped and named instead of hanging the notebook;
+* keeps what the function prints while it is checked and reports it in one line, so that a
+  debug ``print`` does not bury the verdict under thousands of lines;
 * prints one short line when all is well;
 * otherwise raises :class:`ExerciseIncomplete`, which Jupyter shows as its message alone, with no
   traceback from inside ``helpers``, so that "Run All" stops at the first unfinished exercise.
@@ -14,21 +19,28 @@ Each exercise cell defines a function; the cell after it calls the matching chec
 
 from __future__ import annotations
 
+import contextlib
+import functools
+import io
 import math
 import numbers
+import re
 import traceback
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
 
-from helpers.discretization import create_bins, discretize_state
+from helpers.agent import QLearningAgent
+from helpers.config import get_preset
+from helpers.discretization import Discretizer, create_bins, discretize_state
 from helpers.plotting import moving_average
 from helpers.schedules import ExponentialDecay
 from helpers.statistics import wilson_interval
+from helpers.training import make_env
 
 __all__ = [
     "ExerciseIncomplete",
@@ -55,12 +67,72 @@ class ExerciseIncomplete(Exception):
         return [f"✗ {self}"]
 
 
-def _ok(message: str) -> None:
-    print(f"✓ {message}")
+def not_written_yet(name: str) -> str:
+    """The one line shown for an exercise whose stub still raises ``NotImplementedError``."""
+    return (
+        f"{name} is not written yet: replace `raise NotImplementedError()` with your code, "
+        "run that cell, then run this one again."
+    )
+
+
+# ----------------------------------------------------------------------------- plumbing
+def _exercise(name: str) -> Callable[[Callable[[Any], str]], Callable[[Any], None]]:
+    """Turn a check's body into the check a notebook calls.
+
+    The body receives the student's function and returns its ✓ line, or raises
+    :class:`ExerciseIncomplete`. Around it: a plain message when something other than a function
+    is passed, and everything the student's function prints is kept aside, then reported in
+    one line after the verdict (a ``print`` in ``choose_action`` would otherwise print once for
+    each of the thousands of calls the check makes).
+    """
+
+    def decorate(body: Callable[[Any], str]) -> Callable[[Any], None]:
+        @functools.wraps(body)
+        def check(fn: Any) -> None:
+            if not callable(fn):
+                raise ExerciseIncomplete(
+                    f"pass the function itself to the check, as in {body.__name__}({name}), not {fn!r:.60}."
+                )
+            printed = io.StringIO()
+            try:
+                with contextlib.redirect_stdout(printed), contextlib.redirect_stderr(printed):
+                    verdict = body(fn)
+            except ExerciseIncomplete as exc:
+                note = _printed_note(name, printed.getvalue())
+                raise ExerciseIncomplete(f"{exc} {note}" if note else str(exc)) from None
+            print(f"✓ {verdict}")
+            note = _printed_note(name, printed.getvalue())
+            if note:
+                print(note)
+
+        check.__annotations__ = {**body.__annotations__, "return": "None"}
+        return check
+
+    return decorate
+
+
+def _printed_note(name: str, text: str) -> str:
+    """'(name printed 3 lines during the check, hidden here; the first: ...)', or ''."""
+    lines = text.splitlines()
+    if not any(line.strip() for line in lines):
+        return ""
+    first = next(line for line in lines if line.strip()).strip()
+    if len(first) > 60:
+        first = first[:57] + "..."
+    count = f"{len(lines):,} line" + ("" if len(lines) == 1 else "s")
+    return f"({name} printed {count} during the check, hidden here; the first: {first!r})"
+
+
+class _Stop(BaseException):
+    """Raised inside a student's loop by a guarded test environment, to stop it.
+
+    A ``BaseException``, so that an ``except Exception`` in the student's loop cannot swallow it;
+    the check that owns the environment catches it and explains what the loop did.
+    """
 
 
 def _where(exc: BaseException) -> str:
-    """' (your code, line 7: index = ...)' for the innermost frame outside helpers, if any."""
+    """' (in your code, line 7: index = ...)' for the innermost frame outside helpers, if any."""
     frames = [f for f in traceback.extract_tb(exc.__traceback__) if not f.filename.startswith(_HELPERS_DIR)]
     if not frames:
         return ""
@@ -74,27 +146,36 @@ def _call(name: str, fn: Callable[..., Any], *args: Any, **kwargs: Any) -> Any:
     try:
         return fn(*args, **kwargs)
     except NotImplementedError:
-        raise ExerciseIncomplete(
-            f"{name} is not written yet: replace `raise NotImplementedError()` with your code, "
-            "run that cell, then run this check again."
-        ) from None
+        raise ExerciseIncomplete(not_written_yet(name)) from None
     except ExerciseIncomplete:
         raise
     except Exception as exc:
+        text = str(exc)
         hint = ""
-        if isinstance(exc, ValueError) and "too many values to unpack" in str(exc):
+        if isinstance(exc, ValueError) and ("values to unpack" in text):
             hint = (
                 " In Gymnasium 1.x, env.step returns five values (obs, reward, terminated, truncated, info) "
                 "and env.reset returns two (obs, info)."
             )
+        elif isinstance(exc, TypeError) and "'list'" in text:
+            hint = (
+                " The check also passes plain Python lists, which have no element-wise arithmetic: "
+                "turn them into NumPy arrays first."
+            )
+        # Messages of the course's own classes may name their module; the student never needs it.
+        text = re.sub(r"\bhelpers\.(\w+\.)*", "", text)
         raise ExerciseIncomplete(
-            f"{name} raised {type(exc).__name__}: {exc}{_where(exc)}.{hint} Fix it and run both cells again."
+            f"{name} raised {type(exc).__name__}: {text.rstrip('.')}{_where(exc)}.{hint} "
+            "Fix it and run both cells again."
         ) from None
 
 
-def _check_callable(name: str, fn: object) -> None:
-    if not callable(fn):
-        raise ExerciseIncomplete(f"pass the function itself to the check, e.g. check(...)({name}), not {fn!r}.")
+def _returned(name: str, fn: Callable[..., Any], *args: Any) -> Any:
+    """Call the student's function and insist that it returned something."""
+    got = _call(name, fn, *args)
+    if got is None:
+        raise ExerciseIncomplete(f"{name} returned None: did you forget `return`?")
+    return got
 
 
 def _is_int(x: object) -> bool:
@@ -105,48 +186,84 @@ def _is_number(x: object) -> bool:
     return isinstance(x, numbers.Real) and not isinstance(x, bool)
 
 
+def _scalar(x: object) -> object:
+    """A 0-d NumPy array as the number it holds; anything else unchanged."""
+    return x.item() if isinstance(x, np.ndarray) and x.shape == () else x
+
+
+def _close(a: float, b: float) -> bool:
+    return math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-12)
+
+
+def _fmt(values: Sequence[float]) -> str:
+    return "[" + ", ".join(f"{float(v):.4g}" for v in values) + "]"
+
+
 # ----------------------------------------------------------------------------- notebook 00
-def check_expected_value(expected_value: Callable[[Any, Any], float]) -> None:
+@_exercise("expected_value")
+def check_expected_value(expected_value: Callable[[Any, Any], float]) -> str:
     """Check ``expected_value(values, probabilities) -> float`` (notebook 00).
 
-    :math:`E[X] = \\sum_x x \\, P(X = x)`.
+    :math:`E[X] = \\sum_x x \\, P(X = x)`, for lists and for NumPy arrays.
     """
     name = "expected_value"
-    _check_callable(name, expected_value)
     cases = [
         ([1, 2, 3, 4, 5, 6], [1 / 6] * 6, 3.5),  # a fair die
         ([0, 10], [0.9, 0.1], 1.0),
         ([-1.0, 2.0, 5.0], [0.5, 0.25, 0.25], 1.25),
         ([7.0], [1.0], 7.0),
     ]
-    for values, probs, answer in cases:
-        got = _call(name, expected_value, list(values), list(probs))
-        if isinstance(got, np.ndarray) and got.shape == ():
-            got = got.item()
+    as_arrays = [(np.array(v, dtype=float), np.array(p), answer) for v, p, answer in cases[1:3]]
+    for values, probs, answer in cases + as_arrays:
+        shown = f"{name}({_fmt(values)}, {_fmt(probs)})"
+        given = (list(values), list(probs)) if isinstance(values, list) else (values.copy(), probs.copy())
+        got = _scalar(_returned(name, expected_value, *given))
+        products = np.asarray(values, dtype=float) * np.asarray(probs, dtype=float)
+        if isinstance(got, np.ndarray | list | tuple) and np.shape(got) == products.shape:
+            if np.allclose(np.asarray(got, dtype=float), products):
+                raise ExerciseIncomplete(
+                    f"{shown} returned the products x * P(X = x), one per value; E[X] is one number, their sum."
+                )
         if not _is_number(got):
-            raise ExerciseIncomplete(f"{name} must return one number, but it returned {got!r} ({type(got).__name__}).")
-        if math.isclose(got, float(np.mean(values)), rel_tol=1e-9) and not math.isclose(got, answer, rel_tol=1e-9):
+            kind = "NumPy arrays" if isinstance(values, np.ndarray) else "lists"
             raise ExerciseIncomplete(
-                f"{name}({values}, {probs}) returned {got:g}, the plain average of the values. Weight each "
-                "value by its probability: sum of x * P(X = x)."
+                f"{shown} (given {kind}) must return one number, but it returned {got!r:.80} ({type(got).__name__})."
             )
-        if not math.isclose(got, answer, rel_tol=1e-9, abs_tol=1e-12):
-            raise ExerciseIncomplete(f"{name}({values}, {probs}) returned {got:g}; expected {answer:g}.")
-    # NumPy arrays must work too.
-    got = _call(name, expected_value, np.array([0.0, 10.0]), np.array([0.9, 0.1]))
-    if not _is_number(got if not isinstance(got, np.ndarray) else got.item()) or not math.isclose(float(got), 1.0):
-        raise ExerciseIncomplete(f"{name} must also work on NumPy arrays; it returned {got!r} for [0, 10], [0.9, 0.1].")
-    _ok(f"{name} is correct ({len(cases) + 1} cases).")
+        got = float(got)
+        if _close(got, answer):
+            continue
+        mean = float(np.mean(values))
+        if _close(got, mean):
+            raise ExerciseIncomplete(
+                f"{shown} returned {got:g}, the plain average of the values. Weight each value by its probability."
+            )
+        if _close(got, answer / len(values)):
+            raise ExerciseIncomplete(
+                f"{shown} returned {got:g}, the expected value divided by the number of values. The "
+                "probabilities already do the weighting: nothing is divided."
+            )
+        if got == math.floor(answer) or got == round(answer):
+            raise ExerciseIncomplete(
+                f"{shown} returned {got:g}, rounded to a whole number; expected {answer:g}. An expected value "
+                "need not be a whole number: keep the result a float."
+            )
+        if _close(got, sum(probs)):
+            raise ExerciseIncomplete(
+                f"{shown} returned {got:g}, the sum of the probabilities; each probability multiplies its value."
+            )
+        raise ExerciseIncomplete(f"{shown} returned {got:g}; expected {answer:g}.")
+    return f"{name} is correct ({len(cases) + len(as_arrays)} cases, lists and arrays)."
 
 
-def check_next_state_probabilities(next_state_probabilities: Callable[[Any, Any], Any]) -> None:
+@_exercise("next_state_probabilities")
+def check_next_state_probabilities(next_state_probabilities: Callable[[Any, Any], Any]) -> str:
     """Check ``next_state_probabilities(current, transition_matrix) -> array`` (notebook 00).
 
     With a row vector of probabilities :math:`p_t` and a transition matrix :math:`P` whose row
-    ``i`` holds :math:`P(s_{t+1} = j \\mid s_t = i)`: :math:`p_{t+1} = p_t P`.
+    ``i`` holds :math:`P(s_{t+1} = j \\mid s_t = i)`: :math:`p_{t+1} = p_t P`. A list of the right
+    numbers is accepted too.
     """
     name = "next_state_probabilities"
-    _check_callable(name, next_state_probabilities)
     matrix = np.array([[0.7, 0.3], [0.4, 0.6]])
     cases = [
         (np.array([1.0, 0.0]), matrix),
@@ -155,143 +272,224 @@ def check_next_state_probabilities(next_state_probabilities: Callable[[Any, Any]
         (np.array([0.2, 0.3, 0.5]), np.array([[0.9, 0.1, 0.0], [0.0, 0.5, 0.5], [0.3, 0.0, 0.7]])),
     ]
     for current, P in cases:
-        got = _call(name, next_state_probabilities, current.copy(), P.copy())
+        shown = f"{name}({_fmt(current)}, ...)"
+        got = _returned(name, next_state_probabilities, current.copy(), P.copy())
         try:
             arr = np.asarray(got, dtype=float)
         except (TypeError, ValueError):
-            raise ExerciseIncomplete(f"{name} must return an array of probabilities, got {got!r}.") from None
+            raise ExerciseIncomplete(f"{name} must return an array of probabilities, got {got!r:.80}.") from None
         expected = current @ P
         if arr.shape != expected.shape:
+            if arr.shape == ():
+                raise ExerciseIncomplete(
+                    f"{shown} returned one number ({float(arr):.4g}); expected an array with one probability "
+                    f"per state, {len(expected)} here."
+                )
+            if arr.shape == P.shape and (np.allclose(arr, current[:, None] * P) or np.allclose(arr, current * P)):
+                raise ExerciseIncomplete(
+                    f"{shown} returned a {P.shape[0]} x {P.shape[1]} table: it multiplied element by element. "
+                    "The next probability of state j sums p_i P_ij over the current states i (a row vector "
+                    "times the matrix)."
+                )
             raise ExerciseIncomplete(
-                f"{name} returned shape {arr.shape}; expected {expected.shape}, one probability per state."
+                f"{shown} returned shape {arr.shape}; expected {expected.shape}, one probability per state."
             )
-        if np.allclose(arr, P @ current) and not np.allclose(arr, expected):
+        if np.allclose(arr, expected):
+            continue
+        if np.allclose(arr, P @ current):
             raise ExerciseIncomplete(
-                f"{name}({current.tolist()}, ...) returned {np.round(arr, 4).tolist()}, which is P @ p. Rows of P are "
-                "'from' states, so the next distribution is p @ P (np.dot(current, P))."
+                f"{shown} returned {_fmt(arr)}, which is P p. Rows of P are 'from' states, so the next "
+                "distribution is the row vector times the matrix, p P."
             )
-        if not np.allclose(arr, expected):
+        if np.allclose(arr, current):
             raise ExerciseIncomplete(
-                f"{name}({current.tolist()}, ...) returned {np.round(arr, 4).tolist()}; expected "
-                f"{np.round(expected, 4).tolist()}."
+                f"{shown} returned the current probabilities unchanged. Each row of P sums to 1, so summing "
+                "over the 'to' states gives p back; the next probability of state j sums over the 'from' states."
             )
-    _ok(f"{name} is correct ({len(cases)} cases, including a 3-state chain).")
+        raise ExerciseIncomplete(f"{shown} returned {_fmt(arr)}; expected {_fmt(expected)}.")
+    return f"{name} is correct ({len(cases)} cases, including a 3-state chain)."
 
 
 # ----------------------------------------------------------------------------- notebook 02
-def _discretize_probes(bins: list[np.ndarray], rng: np.random.Generator) -> np.ndarray:
-    """Edges, their floating-point neighbours, far-outside values and random states."""
+def _float32_ambiguous(state: np.ndarray, bins: list[np.ndarray]) -> bool:
+    """True if ``state`` in float32 falls in another bin when compared in float32 than in float64.
+
+    CartPole's observations are float32 and the edges float64. NumPy 2 compares a float32 value
+    with a Python float in float32 (the Python float is rounded first), so a correct answer that
+    searches ``edges.tolist()`` may put a value just beside an edge on the other side. Such
+    values are ambiguous, not wrong, and are checked in float64 only.
+    """
+    s32 = state.astype(np.float32)
+    return any(
+        np.digitize(np.float64(x), b) != np.digitize(np.float32(x), b.astype(np.float32))
+        for x, b in zip(s32, bins, strict=True)
+    )
+
+
+def _discretize_probes(bins: list[np.ndarray], rng: np.random.Generator) -> list[np.ndarray]:
+    """Edges, their floating-point neighbours, far-outside values and random states.
+
+    Every other probe is float32, as CartPole gives, unless float32 rounding alone would move
+    it across an edge (see :func:`_float32_ambiguous`).
+    """
     cols = []
     for edges in bins:
         cols.append(np.concatenate([edges, np.nextafter(edges, -np.inf), np.nextafter(edges, np.inf), [-50.0, 50.0]]))
     n = max(len(c) for c in cols)
-    probes = np.stack([np.resize(c, n) for c in cols], axis=1)
+    table = np.stack([np.resize(c, n) for c in cols], axis=1)
     random = rng.uniform(-6.0, 6.0, size=(300, len(bins)))
-    return np.concatenate([probes, random])
+    probes = []
+    for i, state in enumerate(np.concatenate([table, random])):
+        probes.append(state.astype(np.float32) if i % 2 and not _float32_ambiguous(state, bins) else state)
+    return probes
 
 
-def check_discretize_state(discretize_state_fn: Callable[[Any, Any], Any]) -> None:
+def _discretize_mismatch(name: str, state: np.ndarray, got: tuple[int, ...], expected: tuple[int, ...], bins) -> str:
+    """What went wrong for one state, in words."""
+    where = next(i for i in range(len(got)) if got[i] != expected[i])
+    g, e, x, edges = got[where], expected[where], float(state[where]), bins[where]
+    n = len(edges)
+    value = f"{x:.9g} (state variable {where}, {'float32' if state.dtype == np.float32 else 'float64'})"
+    if g == -1 or g == n:
+        return (
+            f"for {value} {name} gave index {g}, outside the table's 0..{n - 1}. Clip each index into "
+            "0..len(bins[i]) - 1: values beyond the outer edges belong to the outer bins."
+        )
+    nearest = float(edges[np.argmin(np.abs(edges - x))])
+    if abs(g - e) == 1 and x != nearest and abs(x - nearest) <= 4 * abs(np.spacing(nearest)):
+        # A value one rounding step beside an edge, on which the exact edges themselves passed.
+        side = "just below" if x < nearest else "just above"
+        return (
+            f"for {x!r} (state variable {where}), {side} the edge {nearest!r}, {name} gave {g}, expected {e}: a "
+            "rounding error put it "
+            "on the other side of the edge (an index computed from a bin width, or a comparison made in "
+            "float32). Compare the value with the edges themselves, in float64."
+        )
+    if g == e + 1:
+        return (
+            f"off by one: for {value} {name} gave {g}, expected {e}. np.digitize counts the edges at or "
+            "below x, so subtract 1 for a zero-based index."
+        )
+    if g == e - 1:
+        return (
+            f"off by one: for {value} {name} gave {g}, expected {e}. A value exactly on an edge belongs to "
+            "the bin that starts there (np.digitize's right=False)."
+        )
+    return f"for state {np.round(state.astype(float), 4).tolist()} {name} returned {got}; expected {expected}."
+
+
+@_exercise("discretize_state")
+def check_discretize_state(discretize_state_fn: Callable[[Any, Any], Any]) -> str:
     """Check a student's ``discretize_state(state, bins) -> tuple`` (notebook 02).
 
     Compared with the source document's rule on every bin edge, just below and above each edge,
-    far outside the bins, and on random states, for 10 and 6 bins.
+    far outside the bins, and on random states, for 10 and 6 bins, in float64 and float32.
     """
     name = "discretize_state"
-    _check_callable(name, discretize_state_fn)
     rng = np.random.default_rng(2)
     checked = 0
     for num_bins in (10, 6):
         bins = create_bins(num_bins)
-        n = num_bins
         for state in _discretize_probes(bins, rng):
-            state = state.astype(np.float32) if checked % 2 else state
-            got = _call(name, discretize_state_fn, state.copy(), bins)
+            got = _returned(name, discretize_state_fn, state.copy(), bins)
             expected = discretize_state(state, bins)
             if not isinstance(got, tuple):
                 raise ExerciseIncomplete(
                     f"{name} must return a tuple (so that q_table[state] picks one cell), but it returned "
-                    f"{type(got).__name__} {got!r}. Wrap your list in tuple(...)."
+                    f"{type(got).__name__} {got!r:.80}. Turn it into a tuple."
                 )
             if len(got) != len(expected) or not all(_is_int(i) for i in got):
                 raise ExerciseIncomplete(
                     f"{name} must return {len(expected)} whole-number indices, one per state variable; "
-                    f"it returned {got!r}."
+                    f"it returned {got!r:.80}."
                 )
             got = tuple(int(i) for i in got)
-            if got == expected:
-                checked += 1
-                continue
-            where = next(i for i in range(len(got)) if got[i] != expected[i])
-            g, e, x = got[where], expected[where], float(state[where])
-            if g == -1 or g == n:
-                raise ExerciseIncomplete(
-                    f"for a value of {x:g} (state variable {where}) {name} gave index {g}, outside the table's "
-                    f"0..{n - 1}. Clip each index into range: min(max(index, 0), len(bins[i]) - 1)."
-                )
-            if g == e + 1:
-                raise ExerciseIncomplete(
-                    f"off by one: for {x:g} (state variable {where}) {name} gave {g}, expected {e}. "
-                    "np.digitize counts the edges at or below x, so subtract 1 for a zero-based index."
-                )
-            if g == e - 1:
-                raise ExerciseIncomplete(
-                    f"off by one: for {x:g} (state variable {where}) {name} gave {g}, expected {e}. "
-                    "A value exactly on an edge belongs to the bin that starts there (np.digitize, right=False)."
-                )
-            raise ExerciseIncomplete(
-                f"for state {np.round(state, 4).tolist()} {name} returned {got}; expected {expected}."
-            )
-    _ok(f"{name} matches the reference on {checked} states, edges included.")
+            if got != expected:
+                raise ExerciseIncomplete(_discretize_mismatch(name, state, got, expected, bins))
+            checked += 1
+    return f"{name} matches the reference on {checked} states, edges included."
 
 
 # ----------------------------------------------------------------------------- notebook 03
-def check_choose_action(choose_action: Callable[..., Any]) -> None:
+@_exercise("choose_action")
+def check_choose_action(choose_action: Callable[..., Any]) -> str:
     """Check ``choose_action(q_values, epsilon, rng) -> int`` (notebook 03).
 
     ``q_values`` is one row of the Q-table (one value per action). Epsilon-greedy: with
-    probability epsilon a uniformly random action, otherwise an action with the highest value
-    (any way of breaking ties is accepted).
+    probability epsilon a uniformly random action, any of ``len(q_values)``, otherwise an action
+    with the highest value (any way of breaking ties is accepted).
     """
     name = "choose_action"
-    _check_callable(name, choose_action)
-    n = 4000
 
-    def draws(q: np.ndarray, epsilon: float, seed: int) -> np.ndarray:
+    def draws(q: list[float], epsilon: float, seed: int, n: int) -> np.ndarray:
+        q_values = np.array(q)
         rng = np.random.default_rng(seed)
         out = []
         for _ in range(n):
-            a = _call(name, choose_action, q.copy(), epsilon, rng)
-            if isinstance(a, np.ndarray) and a.shape == ():
-                a = a.item()
+            a = _scalar(_returned(name, choose_action, q_values.copy(), epsilon, rng))
+            if isinstance(a, float | np.floating) and float(a) in q:
+                raise ExerciseIncomplete(
+                    f"{name}({q}, ...) returned {float(a):g}, one of the Q-values: return the action (its "
+                    "position in q_values, an int), not its value."
+                )
             if not _is_int(a):
                 raise ExerciseIncomplete(
-                    f"{name} must return one action as an int, but it returned {a!r} ({type(a).__name__})."
+                    f"{name} must return one action as an int, but it returned {a!r:.60} ({type(a).__name__})."
                 )
             if not 0 <= a < len(q):
                 raise ExerciseIncomplete(f"{name} returned action {a}, but actions go from 0 to {len(q) - 1}.")
             out.append(int(a))
         return np.array(out)
 
-    q = np.array([0.0, 1.0])  # action 1 is greedy
-    greedy = draws(q, 0.0, 0)
-    if not (greedy == 1).all():
+    two, three = [0.0, 1.0], [2.0, 0.5, -1.0]  # greedy: action 1, then action 0
+    greedy_two = draws(two, 0.0, 0, 400)
+    greedy_three = draws(three, 0.0, 1, 400)
+    explore_two = draws(two, 1.0, 2, 4000)
+    explore_three = draws(three, 1.0, 3, 3000)
+    exploits = (greedy_two == 1).all() and (greedy_three == 0).all()
+    explores = (explore_two == 0).any() or (explore_three != 0).any()
+    if not exploits:
+        if (greedy_three == 2).all() and (greedy_two == 1).all():
+            raise ExerciseIncomplete(
+                f"with epsilon = 0 and q_values {three}, {name} returned action 2: the highest value (2.0) turned "
+                "into an int, not the position of the highest value."
+            )
+        if (greedy_two == 0).all() and (greedy_three == 2).all():
+            raise ExerciseIncomplete(
+                f"with epsilon = 0 {name} always picked the action with the lowest value; exploiting takes "
+                "an action with the highest value."
+            )
+        if not explores:
+            raise ExerciseIncomplete(
+                f"{name} explores with probability 1 - epsilon: with epsilon = 0 it picked random actions, and "
+                "with epsilon = 1 none. Is the comparison with epsilon the wrong way round?"
+            )
+        worse = int((greedy_two == 0).sum() + (greedy_three != 0).sum())
         raise ExerciseIncomplete(
-            f"with epsilon = 0 {name} picked the worse action {int((greedy == 0).sum())} times in {n}: it never "
-            "fully exploits. With probability 1 - epsilon, return np.argmax(q_values)."
+            f"with epsilon = 0 {name} picked a worse action {worse} times in {len(greedy_two) + len(greedy_three)}: "
+            "it never fully exploits. With probability 1 - epsilon it must take an action with the highest value."
         )
-    explore = draws(q, 1.0, 1)
-    share = (explore == 0).mean()
-    if share == 0:
+    if not explores:
         raise ExerciseIncomplete(
-            f"with epsilon = 1 {name} never picked action 0: it never explores. With probability epsilon, "
-            "return a random action, e.g. rng.integers(len(q_values))."
+            f"with epsilon = 1 {name} always picked the best action: it never explores. With probability "
+            "epsilon it must take a random action."
         )
-    if not 0.45 < share < 0.55:
+    counts = np.bincount(explore_three, minlength=3)
+    if (counts == 0).any():
+        missing = int(np.flatnonzero(counts == 0)[0])
         raise ExerciseIncomplete(
-            f"with epsilon = 1 {name} picked action 0 in {share:.0%} of draws; exploring means a uniformly "
-            "random action, 50/50 between the two (rng.integers(len(q_values)))."
+            f"with epsilon = 1 and 3 actions {name} never picked action {missing}: a random action must be any "
+            "of the len(q_values) actions, each as likely (mind which end of a random integer range is excluded)."
         )
-    mixed = draws(np.array([2.0, 0.5, -1.0]), 0.3, 2)
+    share = (explore_two == 0).mean()
+    shares = counts / counts.sum()
+    if not 0.45 < share < 0.55 or not all(0.28 < s < 0.39 for s in shares):
+        raise ExerciseIncomplete(
+            f"with epsilon = 1 {name} picked the actions {share:.0%} / {1 - share:.0%} of the time out of 2, "
+            f"and {' / '.join(f'{s:.0%}' for s in shares)} out of 3: exploring means a uniformly random action, "
+            "every action equally likely."
+        )
+    mixed = draws(three, 0.3, 4, 4000)
     shares = [(mixed == a).mean() for a in (1, 2)]
     # Exploring picks each of the 3 actions with probability 1/3: each worse action 0.3 / 3 = 10%.
     if not all(0.07 < s < 0.13 for s in shares):
@@ -300,358 +498,815 @@ def check_choose_action(choose_action: Callable[..., Any]) -> None:
             f"{shares[1]:.0%} of the time; expected about 10% each (explore with probability 0.3, then pick "
             "any of the 3 actions uniformly at random)."
         )
-    # The same seed must give the same choices: the function must use the rng it is given.
-    if not np.array_equal(draws(q, 0.5, 3), draws(q, 0.5, 3)):
-        raise ExerciseIncomplete(
-            f"{name} gave different actions for the same seed: draw random numbers from the rng argument "
-            "(rng.random(), rng.integers(...)), not from np.random or random."
-        )
-    ties = draws(np.zeros(2), 0.0, 4)
-    _ok(
+    # The same seed must give the same choices: the function must use the rng it is given, for the
+    # decision to explore, the random action and the tie-break alike.
+    for q in (two, [0.0, 0.0]):
+        if not np.array_equal(draws(q, 0.5, 5, 500), draws(q, 0.5, 5, 500)):
+            where = " on a tie" if q[0] == q[1] else ""
+            raise ExerciseIncomplete(
+                f"{name} gave different actions for the same seed{where}: draw every random number from the rng "
+                "argument, not from np.random or random."
+            )
+    ties = draws([0.0, 0.0], 0.0, 6, 500)
+    return (
         f"{name} explores with probability epsilon and exploits otherwise "
         f"(on a tie it picked action 0 {int((ties == 0).mean() * 100)}% of the time)."
     )
 
 
-def check_update_q_value(update_q_value: Callable[..., Any]) -> None:
+@_exercise("update_q_value")
+def check_update_q_value(update_q_value: Callable[..., Any]) -> str:
     """Check ``update_q_value(q_table, state, action, reward, next_state, terminated, alpha, gamma)``.
 
     Notebook 03. The function changes ``q_table`` in place:
     :math:`Q(s,a) \\leftarrow Q(s,a) + \\alpha [r + \\gamma (1 - \\text{terminated}) \\max_{a'} Q(s',a') - Q(s,a)]`.
+    The test table has four actions whose values all differ, with the updated action the best
+    of neither row, so that a slip in which value is used shows.
     """
     name = "update_q_value"
-    _check_callable(name, update_q_value)
+    state, action, next_state = (0, 1), 0, (2, 3)
+    row = np.array([0.5, -0.2, 0.9, 0.1])  # Q(s, .): a = 0; the best action in s is 2
+    next_row = np.array([0.3, 2.0, -0.4, -1.0])  # Q(s', .): max 2.0 at action 1, min -1.0
 
     def run(terminated: bool, alpha: float = 0.1, gamma: float = 0.9) -> tuple[np.ndarray, np.ndarray]:
-        q = np.zeros((3, 4, 2))
-        q[0, 1] = [0.5, -0.2]  # Q(s, .)
-        q[2, 3] = [2.0, -1.0]  # Q(s', .): its max is 2.0, at action 0
+        q = np.zeros((3, 4, 4))
+        q[state], q[next_state] = row, next_row
         before = q.copy()
-        _call(name, update_q_value, q, (0, 1), 0, 1.0, (2, 3), terminated, alpha, gamma)
+        _call(name, update_q_value, q, state, action, 1.0, next_state, terminated, alpha, gamma)
         return before, q
 
     before, q = run(terminated=False)
-    changed = np.argwhere(~np.isclose(before, q))
-    if len(changed) == 0:
+    changed = {tuple(int(i) for i in c) for c in np.argwhere(~np.isclose(before, q))}
+    cell = (*state, action)
+    if not changed:
         raise ExerciseIncomplete(
-            f"{name} did not change q_table. Update it in place: q_table[state + (action,)] += ..."
+            f"{name} did not change q_table: it must update the table it is given, in place (assign into "
+            "q_table[...], not into a copy), and it returns nothing."
         )
-    if len(changed) > 1 or tuple(changed[0]) != (0, 1, 0):
-        cells = ", ".join(str(tuple(int(i) for i in c)) for c in changed[:4])
+    if changed != {cell}:
+        cells = ", ".join(str(c) for c in sorted(changed)[:4]) + (", ..." if len(changed) > 4 else "")
+        fancy = np.zeros(q.shape, dtype=bool)
+        fancy[state, action] = True  # what q_table[state, action] selects when state is a tuple
+        if changed <= {tuple(int(i) for i in c) for c in np.argwhere(fancy)}:
+            raise ExerciseIncomplete(
+                f"{name} changed the cells {cells} instead of the one entry {cell}: with a tuple state, "
+                "q_table[state, action] picks whole rows of other states. One entry is q_table[state + (action,)]."
+            )
+        if changed == {(*state, a) for a in range(len(row))}:
+            raise ExerciseIncomplete(
+                f"{name} changed the whole row Q(state, .); only the entry of the action taken, {cell}, should change."
+            )
         raise ExerciseIncomplete(
-            f"{name} changed the cell(s) {cells}; only Q(state, action) = q_table[(0, 1, 0)] should change."
+            f"{name} changed the cell(s) {cells}; only Q(state, action) = q_table[{cell}] should change."
         )
-    got = q[0, 1, 0]
-    expected = 0.5 + 0.1 * (1.0 + 0.9 * 2.0 - 0.5)  # 0.73
-    # What the usual mistakes give for Q(s,a) = 0.5, r = 1, max Q(s',.) = 2 (min -1), alpha 0.1, gamma 0.9.
+    got = q[cell]
+    _, q_end = run(terminated=True)
+    got_end = q_end[cell]
+    r, alpha, gamma, old = 1.0, 0.1, 0.9, row[action]
+    expected = old + alpha * (r + gamma * next_row.max() - old)  # 0.73
+    end_expected = old + alpha * (r - old)  # 0.55
+    if _close(got, end_expected) and _close(got_end, expected):
+        raise ExerciseIncomplete(
+            f"{name} has its terminated mask the wrong way round: it bootstraps when the episode terminated "
+            "and leaves the future out when it goes on."
+        )
+    # What the usual mistakes give for the test's numbers.
     wrong = [
-        (0.5 + 0.1 * (1.0 + 0.9 * -1.0 - 0.5), "used the min over the next actions; the target takes the max."),
-        (1.0 + 0.9 * 2.0, "forgot alpha: Q(s, a) jumped all the way to the target. Use Q += alpha * (target - Q)."),
-        (0.5 + 0.1 * (1.0 + 0.9 * 2.0), "left Q(s, a) out of the TD error: it is target - Q(s, a)."),
-        (0.5 + 0.1 * (1.0 - 0.5), "left out the future: the target is r + gamma * max Q(s', a') unless terminated."),
-        (0.5 + 0.1 * (1.0 + 2.0 - 0.5), "forgot to multiply the next state's value by gamma."),
-        (0.5 + 0.1 * (1.0 + 0.9 * 0.5 - 0.5), "bootstrapped from Q(s, .) instead of the next state's Q(s', .)."),
-        (0.5 - 0.1 * (1.0 + 0.9 * 2.0 - 0.5), "reversed the sign of the TD error: it is target - Q(s, a)."),
+        (
+            old + alpha * (r + gamma * next_row.min() - old),
+            "used the min over the next actions; the target takes the max.",
+        ),
+        (
+            old + alpha * (r + gamma * next_row[action] - old),
+            "used the next state's value of the same action, Q(s', a); the target takes the best next value, "
+            "the max over all of Q(s', .).",
+        ),
+        (
+            old + alpha * (r + gamma * next_row[int(np.argmax(row))] - old),
+            "used the next state's value of the current state's best action; the target takes the max over "
+            "the next state's own values, Q(s', .).",
+        ),
+        (
+            old + alpha * (r + gamma * row.max() - old),
+            "bootstrapped from Q(s, .) instead of the next state's Q(s', .).",
+        ),
+        (old + alpha * (r + gamma * old - old), "bootstrapped from Q(s, a) itself instead of the next state's values."),
+        (r + gamma * next_row.max(), "forgot alpha: Q(s, a) jumped all the way to the target."),
+        (
+            alpha * (r + gamma * next_row.max() - old),
+            "replaced Q(s, a) by alpha times the TD error; the step is added to the old value.",
+        ),
+        (old + alpha * (r + gamma * next_row.max()), "left Q(s, a) out of the TD error: it is target - Q(s, a)."),
+        (old + alpha * (r - old), "left out the future: the target is r + gamma * max Q(s', a') unless terminated."),
+        (old + alpha * (r + next_row.max() - old), "forgot to multiply the next state's value by gamma."),
+        (
+            old - alpha * (r + gamma * next_row.max() - old),
+            "reversed the sign of the TD error: it is target - Q(s, a).",
+        ),
     ]
-    if not math.isclose(got, expected, rel_tol=1e-9):
+    if not _close(got, expected):
         for value, message in wrong:
-            if math.isclose(got, value, rel_tol=1e-9):
+            if _close(got, value):
                 raise ExerciseIncomplete(f"{name} gave Q(s, a) = {got:.4g} instead of {expected:.4g}: it {message}")
         raise ExerciseIncomplete(
             f"{name} gave Q(s, a) = {got:.4g}; expected 0.5 + 0.1 * (1 + 0.9 * 2.0 - 0.5) = {expected:.4g}."
         )
-    _, q_end = run(terminated=True)
-    got_end = q_end[0, 1, 0]
-    end_expected = 0.5 + 0.1 * (1.0 - 0.5)  # 0.55
-    if math.isclose(got_end, expected, rel_tol=1e-9):
+    if _close(got_end, expected):
         raise ExerciseIncomplete(
             f"{name} bootstraps on a terminal state: when terminated is True the episode is over, so the "
-            "target is just the reward (multiply the future term by (1 - terminated))."
+            "target is just the reward, with no future term."
         )
-    if not math.isclose(got_end, end_expected, rel_tol=1e-9):
+    if _close(got_end, old + alpha * (0.0 - old)):
+        raise ExerciseIncomplete(
+            f"with terminated=True {name} gave Q(s, a) = {got_end:.4g}: it dropped the reward too. When the "
+            "episode terminated the target is the reward alone, 1 here."
+        )
+    if not _close(got_end, end_expected):
         raise ExerciseIncomplete(
             f"with terminated=True {name} gave Q(s, a) = {got_end:.4g}; expected 0.5 + 0.1 * (1 - 0.5) = 0.55."
         )
     _, q_g = run(terminated=False, alpha=0.5, gamma=0.0)
-    if not math.isclose(q_g[0, 1, 0], 0.5 + 0.5 * (1.0 - 0.5), rel_tol=1e-9):
+    if not _close(q_g[cell], 0.5 + 0.5 * (1.0 - 0.5)):
         raise ExerciseIncomplete(
             f"{name} ignores its alpha or gamma arguments: with alpha=0.5, gamma=0 Q(s, a) should be 0.75, "
-            f"got {q_g[0, 1, 0]:.4g}."
+            f"got {q_g[cell]:.4g}."
         )
-    _ok(f"{name} is correct: 0.5 -> {expected:.4g} when the episode goes on, 0.55 when it terminated.")
+    return f"{name} is correct: 0.5 -> {expected:.4g} when the episode goes on, 0.55 when it terminated."
 
 
 # ----------------------------------------------------------------------------- notebook 04
-def check_decay_epsilon(decay_epsilon: Callable[[float, float, float], float]) -> None:
+@_exercise("decay_epsilon")
+def check_decay_epsilon(decay_epsilon: Callable[[float, float, float], float]) -> str:
     """Check ``decay_epsilon(epsilon, decay, floor) -> float`` with a hard floor (notebook 04)."""
     name = "decay_epsilon"
-    _check_callable(name, decay_epsilon)
-    cases = [(1.0, 0.9, 0.1, 0.9), (0.5, 0.5, 0.3, 0.3), (0.3, 0.5, 0.3, 0.3), (0.01004, 0.995, 0.01, 0.01)]
-    for eps, decay, floor, expected in cases:
-        got = _call(name, decay_epsilon, eps, decay, floor)
+    cases = [
+        (1.0, 0.9, 0.1),
+        (0.8, 0.995, 0.01),
+        (0.5, 0.5, 0.3),  # the product falls below the floor
+        (0.3, 0.5, 0.3),  # already at the floor
+        (0.01004, 0.995, 0.01),  # just above the floor: the source's rule overshoots here
+        (0.005, 0.9, 0.01),  # below the floor (a schedule that started low)
+        (0.6, 0.8, 0.05),  # tells a subtracted decay from a multiplied 1 - decay
+    ]
+    results = []
+    for eps, decay, floor in cases:
+        got = _scalar(_returned(name, decay_epsilon, eps, decay, floor))
         if not _is_number(got):
-            raise ExerciseIncomplete(f"{name} must return the new epsilon as a number, got {got!r}.")
-        if got < floor - 1e-12:
+            raise ExerciseIncomplete(f"{name} must return the new epsilon as a number, got {got!r:.60}.")
+        results.append(float(got))
+    expected = [max(floor, eps * decay) for eps, decay, floor in cases]
+    if all(_close(g, e) for g, e in zip(results, expected, strict=True)):
+        return f"{name} decays and never goes below its floor ({len(cases)} cases)."
+
+    def matches(rule: Callable[[float, float, float], float]) -> bool:
+        return all(_close(g, rule(*c)) for g, c in zip(results, cases, strict=True))
+
+    # The slips students make, each told apart by the cases above.
+    slips = [
+        (lambda e, d, f: e * d, "never applies the floor: epsilon * decay can fall below it."),
+        (
+            lambda e, d, f: e * d if e > f else e,
+            "tests the floor before it multiplies (the source document's rule), so the last step can take "
+            "epsilon below the floor; the floor must hold for the result.",
+        ),
+        (
+            lambda e, d, f: max(f, e) * d,
+            "applies the floor before multiplying, so the product can still fall below it; the floor must "
+            "hold for the result.",
+        ),
+        (lambda e, d, f: min(f, e * d), "keeps epsilon at or below the floor: the floor is a lower bound."),
+        (lambda e, d, f: max(f, e * d * d), "decays twice per call; one call multiplies by decay once."),
+        (lambda e, d, f: d * f, "returned decay * floor: it is epsilon that decays."),
+        (lambda e, d, f: max(f, e), "returned epsilon unchanged above the floor: it never decays."),
+        (
+            lambda e, d, f: max(f, e * (1 - d)),
+            "multiplied by 1 - decay: decay is the factor kept (0.9 keeps 90% of epsilon).",
+        ),
+        (lambda e, d, f: max(f, e - d), "subtracted the decay: it is a factor that multiplies epsilon."),
+        (lambda e, d, f: e * d + f, "added the floor: it is a lower bound, not an offset."),
+    ]
+    for rule, message in slips:
+        if matches(rule):
+            raise ExerciseIncomplete(f"{name} {message}")
+    for (eps, decay, floor), got, want in zip(cases, results, expected, strict=True):
+        if _close(got, want):
+            continue
+        call = f"{name}({eps}, {decay}, {floor}) returned {got:.6g}"
+        if got.is_integer() and not want.is_integer():
             raise ExerciseIncomplete(
-                f"{name}({eps}, {decay}, {floor}) returned {got:.6g}, below the floor {floor}. Multiply first, "
-                "then clip: max(floor, epsilon * decay)."
+                f"{call}, rounded to a whole number; expected {want:.6g}. Epsilon is a probability between 0 and "
+                "1: keep it a float, unrounded."
             )
-        if not math.isclose(got, expected, rel_tol=1e-9):
-            raise ExerciseIncomplete(f"{name}({eps}, {decay}, {floor}) returned {got:.6g}; expected {expected:.6g}.")
-    _ok(f"{name} decays and never goes below its floor ({len(cases)} cases).")
+        if abs(got - want) < 0.006:
+            raise ExerciseIncomplete(f"{call}; expected {want:.6g}. Return the value unrounded.")
+        if got < floor - 1e-12:
+            raise ExerciseIncomplete(f"{call}, below the floor {floor}; the result must never be below the floor.")
+        raise ExerciseIncomplete(f"{call}; expected {want:.6g}.")
+    raise AssertionError("unreachable: a case differs")  # pragma: no cover
 
 
 class _Corridor(gym.Env):
     """A test environment: the observation is the step count; ends after ``length`` steps."""
 
-    observation_space = spaces.Box(-1.0, 1000.0, (4,), np.float64)
-    action_space = spaces.Discrete(2)
+    observation_space = gym.spaces.Box(-1.0, 1000.0, (4,), np.float64)
+    action_space = gym.spaces.Discrete(2)
 
     def __init__(self, length: int, truncate: bool) -> None:
         self.length, self.truncate, self.t = length, truncate, 0
-        self.reset_seeds: list[int | None] = []
-        self.steps_after_end = 0
 
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
         super().reset(seed=seed)
-        self.reset_seeds.append(seed)
         self.t = 0
         return np.zeros(4), {}
 
     def step(self, action: int) -> tuple[np.ndarray, float, bool, bool, dict]:
-        if self.t >= self.length:
-            self.steps_after_end += 1
         self.t += 1
         ended = self.t >= self.length
         obs = np.array([float(self.t), 0.0, 0.0, 0.0])
         return obs, 1.0, ended and not self.truncate, ended and self.truncate, {}
 
 
-def check_train_agent(train_agent: Callable[..., Any]) -> None:
+@dataclass
+class _Episode:
+    """What a guarded environment saw between two resets."""
+
+    seed: int | None
+    steps: int = 0  # real steps, up to the end of the episode
+    end: str | None = None  # "terminated" or "truncated", once the episode is over
+    after: int = 0  # steps asked for after the end, without a reset
+
+
+class _Guard(gym.Wrapper):
+    """Counts what a student's loop does with an environment and stops a loop that never ends.
+
+    After the end of an episode, further steps do not reach the environment: the guard answers
+    them itself, first repeating the flag that ended the episode (``REPEAT`` times), then with
+    both flags True, and after ``BUDGET`` steps in one episode it raises :class:`_Stop`. What
+    the loop did then tells its mistake apart: stopped once both flags were True (it watches
+    only the other flag), never stopped (it never sets its done flag), or stepped once into
+    every new episode (it never resets).
+    """
+
+    REPEAT = 100
+    BUDGET = 10_000
+
+    def __init__(self, env: gym.Env) -> None:
+        super().__init__(env)
+        self.episodes: list[_Episode] = []
+        self.actions: list[Any] = []
+        self.last_obs: Any = None
+        self.stopped = ""  # why the guard stopped the loop, if it did
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[Any, dict]:
+        obs, info = self.env.reset(seed=seed, options=options)
+        self.episodes.append(_Episode(seed=seed))
+        self.last_obs = obs
+        return obs, info
+
+    def step(self, action: Any) -> tuple[Any, float, bool, bool, dict]:
+        if not self.episodes:
+            self.stopped = "no reset"
+            raise _Stop
+        episode = self.episodes[-1]
+        self.actions.append(action)
+        if episode.end is not None:
+            episode.after += 1
+            if episode.steps + episode.after >= self.BUDGET:
+                self.stopped = "runaway"
+                raise _Stop
+            both = episode.after > self.REPEAT
+            terminated = both or episode.end == "terminated"
+            truncated = both or episode.end == "truncated"
+            return self.last_obs, 0.0, terminated, truncated, {}
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        episode.steps += 1
+        if terminated or truncated:
+            episode.end = "terminated" if terminated else "truncated"
+        self.last_obs = obs
+        return obs, reward, terminated, truncated, info
+
+    def loop_mistake(self, name: str, episodes: int) -> str | None:
+        """The loop's mistake in words, or None if every episode was reset, played and stopped."""
+        if self.stopped == "no reset":
+            return f"{name} called env.step before env.reset: every episode starts with a reset."
+        if self.stopped == "runaway":
+            length = self.episodes[-1].steps
+            return (
+                f"{name} never stops: it kept stepping for {self.BUDGET:,} steps in a {length}-step episode, even "
+                "once terminated and truncated were both True. Does the loop ever set its done flag (or break) "
+                "when the episode ends?"
+            )
+        if not self.episodes:
+            return f"{name} never reset the environment it was given: play the episodes on `env`, one reset each."
+        for episode in self.episodes:
+            if episode.after > self.REPEAT:
+                if episode.after == self.REPEAT + 1:
+                    # It stopped as soon as the other flag came up too.
+                    other = "truncated" if episode.end == "terminated" else "terminated"
+                    why = "at the time limit" if episode.end == "truncated" else "by a real end"
+                    return (
+                        f"{name} stops only when {other} is True: it kept stepping after an episode was "
+                        f"{episode.end} ({why}). Either flag ends the episode: stop when terminated or truncated "
+                        "is True."
+                    )
+                return (
+                    f"{name} kept stepping {episode.after} steps past the end of a {episode.steps}-step episode, "
+                    "until a step count of its own: stop when terminated or truncated is True."
+                )
+        late = [e for e in self.episodes if e.after]
+        if late and len(self.episodes) < episodes:
+            return (
+                f"{name} called env.reset {len(self.episodes)} time(s) for {episodes} episodes, so the episodes "
+                "after the first stepped on from where the last one ended. Each episode starts with its own reset."
+            )
+        if late:
+            return (
+                f"{name} kept stepping after the episode ended ({late[0].after} more step(s)): stop as soon as "
+                "terminated or truncated is True."
+            )
+        if len(self.episodes) != episodes:
+            return f"{name} reset the environment {len(self.episodes)} times for {episodes} episodes; once per episode."
+        return None
+
+
+class _WatchedAgent(QLearningAgent):
+    """A Q-learning agent that records what the loop under test asks of it."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self.chosen: list[int] = []
+        self.greedy_args: list[Any] = []
+        self.updates: list[tuple] = []
+        self.decays = 0
+        self.alpha_decays = 0
+
+    def choose_action(self, state: Any) -> int:
+        action = super().choose_action(state)
+        self.chosen.append(action)
+        return action
+
+    def greedy_action(self, observation: Any, rng: np.random.Generator | None = None) -> int:
+        self.greedy_args.append(observation)
+        return super().greedy_action(observation, rng)
+
+    def update_q_value(self, state: Any, action: int, reward: float, next_state: Any, terminated: bool) -> float:
+        self.updates.append((state, action, reward, next_state, terminated))
+        return super().update_q_value(state, action, reward, next_state, terminated)
+
+    def decay_epsilon(self) -> None:
+        self.decays += 1
+        super().decay_epsilon()
+
+    def decay_learning_rate(self) -> None:
+        self.alpha_decays += 1
+        super().decay_learning_rate()
+
+
+def _returns(name: str, got: Any, episodes: int) -> list[float]:
+    """The student's returns as floats, or a plain message."""
+    if _is_number(_scalar(got)):
+        raise ExerciseIncomplete(
+            f"{name} returned one number ({float(_scalar(got)):g}); it must return the list of episode returns, "
+            f"one per episode ({episodes} here)."
+        )
+    try:
+        returns = [float(r) for r in got]
+    except (TypeError, ValueError):
+        raise ExerciseIncomplete(f"{name} must return the list of episode returns, got {got!r:.80}.") from None
+    if len(returns) != episodes:
+        raise ExerciseIncomplete(
+            f"{name} ran {episodes} episodes but returned {len(returns)} returns; one per episode."
+        )
+    return returns
+
+
+def _train_mistake(name: str, env: _Guard, agent: _WatchedAgent, returns: list[float], truncate: bool) -> str | None:
+    """What is wrong with one training run on the corridor, or None."""
+    seeds = [e.seed for e in env.episodes]
+    if seeds[0] != 42:
+        return f"{name} must seed the first reset with the seed it is given; the first reset got seed={seeds[0]}."
+    later = [s for s in seeds[1:] if s is not None]
+    if later and len(set(seeds)) < len(seeds):
+        return (
+            f"{name} reset every episode with the same seed ({later[0]}): each episode replays the same start. "
+            "Seed only the first reset; later resets continue the environment's random stream."
+        )
+    steps = sum(e.steps for e in env.episodes)
+    if not agent.chosen:
+        if agent.greedy_args:
+            return (
+                f"{name} acts with agent.greedy_action, which never explores: training acts with the agent's "
+                "epsilon-greedy choice, agent.choose_action(state) (epsilon is 1 in this check, so every action "
+                "should be random)."
+            )
+        return (
+            f"{name} never calls agent.choose_action, so its actions are not the agent's epsilon-greedy choices: "
+            "an argmax of the Q-table never explores, a random action never exploits. Act with "
+            "agent.choose_action(state)."
+        )
+    if len(agent.chosen) != steps or list(env.actions) != agent.chosen:
+        return (
+            f"{name} called agent.choose_action {len(agent.chosen)} times for {steps} steps: choose once per step "
+            "and step the environment with the action it returns."
+        )
+    if returns == [5.0, 10.0, 15.0]:
+        return (
+            f"{name} returned {returns}: the returns grow because the total is not set back to 0 at the start of "
+            "each episode."
+        )
+    if returns != [5.0, 5.0, 5.0]:
+        return f"each test episode lasts 5 steps with reward 1, so every return is 5; {name} returned {returns}."
+    if len(agent.updates) != 15:
+        return (
+            f"{name} called agent.update_q_value {len(agent.updates)} times in 3 episodes of 5 steps; once per "
+            "step is expected (15)."
+        )
+    if [u[1] for u in agent.updates] != agent.chosen:
+        return f"{name} passes update_q_value other actions than the ones it took: learn about the action taken."
+    flags = [bool(u[4]) for u in agent.updates]
+    expected = [False] * 4 + [not truncate]
+    if truncate and any(flags):
+        return (
+            f"{name} treats a truncated episode as terminal: pass `terminated` to update_q_value, not "
+            "`terminated or truncated`. A time limit is not a failure, so the update should still bootstrap."
+        )
+    if flags != expected * 3:
+        return (
+            f"{name} passed terminated={flags[:5]} for a 5-step episode that terminated at its last step; "
+            f"expected {expected}."
+        )
+    states = [u[0] for u in agent.updates[:5]]
+    nexts = [u[3] for u in agent.updates[:5]]
+    if states[1:] != nexts[:-1]:
+        return f"{name} does not carry the state forward: after each step the next state becomes the current one."
+    if agent.decays != 3:
+        return f"{name} called agent.decay_epsilon {agent.decays} times in 3 episodes; once per episode is expected."
+    if agent.alpha_decays != 3:
+        return (
+            f"{name} called agent.decay_learning_rate {agent.alpha_decays} times in 3 episodes; call it once per "
+            "episode, next to agent.decay_epsilon(), so that the learning rate follows its schedule too."
+        )
+    return None
+
+
+@_exercise("train_agent")
+def check_train_agent(train_agent: Callable[..., Any]) -> str:
     """Check ``train_agent(env, agent, num_episodes, seed) -> list of returns`` (notebook 04).
 
-    Runs it on small test environments whose episodes end by termination or by truncation, and
-    watches what it passes to ``agent.update_q_value``.
+    Runs it on small test environments whose episodes end by termination or by truncation,
+    watches what it asks of the environment and of the agent (an agent whose epsilon is 1, so
+    that every action it chooses explores), and stops a loop that would never end.
     """
-    from helpers.agent import QLearningAgent
-    from helpers.discretization import Discretizer
-
     name = "train_agent"
-    _check_callable(name, train_agent)
-
-    class Watched(QLearningAgent):
-        def __init__(self) -> None:
-            d = Discretizer([np.arange(0.5, 20.0), [], [], []])
-            super().__init__(
-                d.shape,
-                2,
-                epsilon=1.0,
-                rng=np.random.default_rng(0),
-                discretizer=d,
-                learning_rate_schedule=ExponentialDecay(0.99, 0.01),
-            )
-            self.updates: list[tuple] = []
-            self.decays = 0
-            self.alpha_decays = 0
-
-        def update_q_value(self, state, action, reward, next_state, terminated):
-            self.updates.append((state, action, reward, next_state, terminated))
-            return super().update_q_value(state, action, reward, next_state, terminated)
-
-        def decay_epsilon(self) -> None:
-            self.decays += 1
-            super().decay_epsilon()
-
-        def decay_learning_rate(self) -> None:
-            self.alpha_decays += 1
-            super().decay_learning_rate()
-
     for truncate in (False, True):
-        env, agent = _Corridor(length=5, truncate=truncate), Watched()
-        returns = _call(name, train_agent, env, agent, 3, 42)
+        env = _Guard(_Corridor(length=5, truncate=truncate))
+        discretizer = Discretizer([np.arange(0.5, 20.0), [], [], []])
+        agent = _WatchedAgent(
+            discretizer.shape,
+            2,
+            epsilon=1.0,
+            rng=np.random.default_rng(0),
+            discretizer=discretizer,
+            learning_rate_schedule=ExponentialDecay(0.99, 0.01),
+        )
         try:
-            returns = [float(r) for r in returns]
-        except (TypeError, ValueError):
-            raise ExerciseIncomplete(f"{name} must return the list of episode returns, got {returns!r}.") from None
-        if len(returns) != 3:
-            raise ExerciseIncomplete(f"{name} ran 3 episodes but returned {len(returns)} returns; one per episode.")
-        if env.steps_after_end:
-            raise ExerciseIncomplete(
-                f"{name} kept stepping after the episode ended. Stop when terminated or truncated is True."
-            )
-        if returns != [5.0, 5.0, 5.0]:
-            raise ExerciseIncomplete(
-                f"each test episode lasts 5 steps with reward 1, so every return is 5; {name} returned {returns}."
-            )
-        if env.reset_seeds[:1] != [42]:
-            raise ExerciseIncomplete(
-                f"{name} must seed the first reset with the seed it is given: env.reset(seed=seed); "
-                f"the first reset got seed={env.reset_seeds[0] if env.reset_seeds else 'no reset at all'}."
-            )
-        if len(agent.updates) != 15:
-            raise ExerciseIncomplete(
-                f"{name} called agent.update_q_value {len(agent.updates)} times in 3 episodes of 5 steps; once per "
-                "step is expected (15)."
-            )
-        flags = [bool(u[4]) for u in agent.updates]
-        expected = [False] * 4 + [not truncate]
-        if truncate and any(flags):
-            raise ExerciseIncomplete(
-                f"{name} treats a truncated episode as terminal: pass `terminated` to update_q_value, not "
-                "`terminated or truncated`. A time limit is not a failure, so the update should still bootstrap."
-            )
-        if flags != expected * 3:
-            raise ExerciseIncomplete(
-                f"{name} passed terminated={flags[:5]} for a 5-step episode that terminated at its last step; "
-                f"expected {expected}."
-            )
-        states = [u[0] for u in agent.updates[:5]]
-        nexts = [u[3] for u in agent.updates[:5]]
-        if states[1:] != nexts[:-1]:
-            raise ExerciseIncomplete(
-                f"{name} does not carry the state forward: after each step the next state becomes the current one."
-            )
-        if agent.decays != 3:
-            raise ExerciseIncomplete(
-                f"{name} called agent.decay_epsilon {agent.decays} times in 3 episodes; once per episode is expected."
-            )
-        if agent.alpha_decays != 3:
-            raise ExerciseIncomplete(
-                f"{name} called agent.decay_learning_rate {agent.alpha_decays} times in 3 episodes; call it once per "
-                "episode, next to agent.decay_epsilon(), so that the learning rate follows its schedule too."
-            )
-    _ok(f"{name} runs episodes on the Gymnasium 1.x API and bootstraps through time limits.")
+            got = _returned(name, train_agent, env, agent, 3, 42)
+        except _Stop:
+            raise ExerciseIncomplete(env.loop_mistake(name, 3)) from None
+        mistake = env.loop_mistake(name, 3)
+        if mistake:
+            raise ExerciseIncomplete(mistake)
+        mistake = _train_mistake(name, env, agent, _returns(name, got, 3), truncate)
+        if mistake:
+            raise ExerciseIncomplete(mistake)
+    return (
+        f"{name} runs episodes on the Gymnasium 1.x API, explores with choose_action and bootstraps through "
+        "time limits."
+    )
 
 
 # ----------------------------------------------------------------------------- notebook 05
-def check_evaluate_agent(evaluate_agent: Callable[..., Any]) -> None:
-    """Check ``evaluate_agent(env, agent, num_episodes, seed) -> list of returns`` (notebook 05).
+def _balancing_agent() -> _WatchedAgent:
+    """A greedy agent with a hand-made table that reaches CartPole's time limit on some seeds.
 
-    The evaluation must be greedy (no exploration, whatever ``agent.epsilon`` is), must not
-    learn, and must seed its episodes so that it is reproducible.
+    On the tuned preset's bins (pole angle and spin only): push the way the pole leans; when it
+    is nearly upright, a fast spin the other way decides. On the check's seeds 15 to 19 it
+    balances for 500, 363, 500, 359 and 450 steps: some episodes end by the time limit
+    (truncated) and some by a fall (terminated). Its epsilon is 1, so an evaluation that explores
+    falls apart.
     """
-    from helpers.config import get_preset
-    from helpers.training import make_env
+    discretizer = get_preset("tuned").make_discretizer()
+    agent = _WatchedAgent(discretizer.shape, 2, epsilon=1.0, rng=np.random.default_rng(0), discretizer=discretizer)
+    angle_bins, spin_bins = discretizer.shape[2], discretizer.shape[3]
+    push_right = np.zeros((angle_bins, spin_bins), dtype=bool)
+    push_right[angle_bins // 2 :] = True  # leaning right
+    push_right[angle_bins // 2 - 1, -1] = True  # a little left, spinning fast to the right
+    push_right[angle_bins // 2, 0] = False  # and its mirror image
+    agent.q_table[..., 1] = push_right
+    agent.q_table[..., 0] = ~push_right
+    return agent
 
-    name = "evaluate_agent"
-    _check_callable(name, evaluate_agent)
-    config = get_preset("tuned")
-    agent = config.make_agent(np.random.default_rng(0))
-    # A hand-made policy in the table: push the way the pole is rotating. Greedy, it keeps the
-    # pole up for about 200 steps; with random actions the episode ends after about 20.
-    spin_bins = agent.q_table.shape[3]
-    agent.q_table[..., : spin_bins // 2, 0] = 1.0
-    agent.q_table[..., spin_bins // 2 :, 1] = 1.0
-    agent.epsilon = 1.0  # if the evaluation explores, its returns collapse
-    q_before = agent.q_table.copy()
+
+def _greedy_returns(agent: QLearningAgent, seeds: list[int]) -> list[float]:
+    """The returns of the greedy policy, one episode per seed: the reference evaluation."""
     env = make_env("CartPole-v1")
     try:
-        returns = _call(name, evaluate_agent, env, agent, 5, 7)
-        again = _call(name, evaluate_agent, env, agent, 5, 7)
-    finally:
-        env.close()
-    try:
-        returns = [float(r) for r in returns]
-        again = [float(r) for r in again]
-    except (TypeError, ValueError):
-        raise ExerciseIncomplete(f"{name} must return the list of episode returns, got {returns!r}.") from None
-    if len(returns) != 5:
-        raise ExerciseIncomplete(f"{name} ran 5 episodes but returned {len(returns)} returns.")
-    if not np.array_equal(agent.q_table, q_before):
-        raise ExerciseIncomplete(f"{name} changed the Q-table: evaluation only plays, it must not call update_q_value.")
-    greedy_env = make_env("CartPole-v1")
-    try:
-        reference = []
-        for i in range(5):
-            obs, _ = greedy_env.reset(seed=7 + i)
+        returns = []
+        for seed in seeds:
+            obs, _ = env.reset(seed=seed)
             total, done = 0.0, False
             while not done:
-                obs, r, terminated, truncated, _ = greedy_env.step(agent.greedy_action(obs))
+                obs, r, terminated, truncated, _ = env.step(QLearningAgent.greedy_action(agent, obs))
                 total += r
                 done = terminated or truncated
-            reference.append(total)
+            returns.append(total)
     finally:
-        greedy_env.close()
-    if np.mean(returns) < 0.5 * np.mean(reference):
+        env.close()
+    return returns
+
+
+def _seed_mistake(name: str, seeds: list[Any], seed: int) -> str | None:
+    n = len(seeds)
+    wanted = [seed + i for i in range(n)]
+    if seeds == wanted:
+        return None
+    told = f"Episode i must be reset with seed + i ({seed}, {seed + 1}, ...), so that any episode can be replayed."
+    if all(s is None for s in seeds):
+        return f"{name} never seeds its resets, so its returns change from one run to the next. {told}"
+    if all(s == seed for s in seeds):
+        return (
+            f"{name} reset every episode with the same seed ({seed}): its {n} episodes are one episode played "
+            f"{n} times. {told}"
+        )
+    if seeds[0] == seed and all(s is None for s in seeds[1:]):
+        return f"{name} seeds only the first episode. {told}"
+    if seeds == [seed + i + 1 for i in range(n)]:
+        return f"{name} starts its seeds at seed + 1 ({seed + 1}); the first episode uses the seed itself. {told}"
+    if seeds == list(range(n)):
+        return f"{name} ignores its seed argument: it reset with 0, 1, 2, ... {told}"
+    return f"{name} reset its episodes with the seeds {seeds}; expected {wanted}. {told}"
+
+
+def _is_state(x: Any) -> bool:
+    """A discretized state (a tuple of bin indices), as opposed to a raw observation."""
+    values = np.asarray(x) if isinstance(x, tuple | list | np.ndarray) else None
+    return values is not None and values.dtype.kind in "iu"
+
+
+@_exercise("evaluate_agent")
+def check_evaluate_agent(evaluate_agent: Callable[..., Any]) -> str:
+    """Check ``evaluate_agent(env, agent, num_episodes, seed) -> list of returns`` (notebook 05).
+
+    The evaluation must be greedy (no exploration, whatever ``agent.epsilon`` is) and leave the
+    agent as it was, must not learn, must reset episode ``i`` with ``seed + i``, and must play
+    each episode to its end, the time limit included: its returns must equal the greedy
+    policy's exactly.
+    """
+    name = "evaluate_agent"
+    seed, episodes = 15, 5
+    agent = _balancing_agent()
+    reference = _greedy_returns(agent, [seed + i for i in range(episodes)])
+    q_before, epsilon_before = agent.q_table.copy(), agent.epsilon
+    runs = []
+    for _ in range(2):
+        env = _Guard(make_env("CartPole-v1"))
+        try:
+            got = _returned(name, evaluate_agent, env, agent, episodes, seed)
+        except _Stop:
+            raise ExerciseIncomplete(env.loop_mistake(name, episodes)) from None
+        finally:
+            env.close()
+        mistake = env.loop_mistake(name, episodes)
+        if mistake:
+            raise ExerciseIncomplete(mistake)
+        runs.append((_returns(name, got, episodes), env))
+        if not np.array_equal(agent.q_table, q_before):
+            raise ExerciseIncomplete(
+                f"{name} changed the Q-table: evaluation only plays, it must not call update_q_value."
+            )
+        if agent.epsilon != epsilon_before:
+            raise ExerciseIncomplete(
+                f"{name} changed agent.epsilon from {epsilon_before:g} to {agent.epsilon:g} and left it so: an "
+                "evaluation must leave the agent as it found it (training may go on afterwards). "
+                "agent.greedy_action plays greedily without touching epsilon."
+            )
+    (returns, env), (again, _) = runs
+    if any(_is_state(x) for x in agent.greedy_args):
         raise ExerciseIncomplete(
-            f"{name} scored {np.mean(returns):.0f} on average where the greedy policy scores {np.mean(reference):.0f}: "
-            "it still explores. Act greedily (np.argmax of the Q-values, or agent.greedy_action) and ignore epsilon."
+            f"{name} passes a discretized state to agent.greedy_action, which takes the raw observation from "
+            "the environment (it discretizes it itself)."
+        )
+    mistake = _seed_mistake(name, [e.seed for e in env.episodes], seed)
+    if mistake:
+        raise ExerciseIncomplete(mistake)
+    if returns != reference:
+        diffs = {r - ref for r, ref in zip(returns, reference, strict=True)}
+        cap = max(returns)
+        if diffs in ({1.0}, {-1.0}):
+            raise ExerciseIncomplete(
+                f"{name} is off by one: its returns {returns} are each {int(diffs.pop()):+d} from the greedy "
+                f"policy's {reference}. Count one reward per step, from the first step to the last."
+            )
+        if cap < max(reference) and returns == [min(r, cap) for r in reference]:
+            raise ExerciseIncomplete(
+                f"{name} stops every episode at {cap:g} steps: the greedy policy's returns are {reference}. "
+                "CartPole-v1 ends its own episodes at the time limit (truncated); the evaluation needs no cap of "
+                "its own."
+            )
+        if agent.chosen:
+            raise ExerciseIncomplete(
+                f"{name} scored {returns} where the greedy policy scores {reference}: it still explores, through "
+                f"agent.choose_action (epsilon is {epsilon_before:g} here). Act greedily, whatever epsilon is."
+            )
+        if agent.greedy_args and len(agent.greedy_args) >= sum(e.steps for e in env.episodes):
+            stale = sum(np.array_equal(np.asarray(x), np.asarray(agent.greedy_args[0])) for x in agent.greedy_args)
+            if stale > len(reference):
+                raise ExerciseIncomplete(
+                    f"{name} scored {returns} where the greedy policy scores {reference}: it keeps acting on an "
+                    "old observation. After each step, act on the observation env.step just returned."
+                )
+        raise ExerciseIncomplete(
+            f"{name} scored {returns} where the greedy policy scores {reference} on the same seeds: act "
+            "greedily on each new observation and count one reward per step, until terminated or truncated."
         )
     if returns != again:
-        raise ExerciseIncomplete(
-            f"{name} gave different returns for the same seed ({returns} then {again}). Seed each episode, "
-            "e.g. env.reset(seed=seed + episode)."
-        )
-    if max(returns) > 500:
-        raise ExerciseIncomplete(f"{name} returned {max(returns):g} for one episode; CartPole-v1 stops at 500 steps.")
-    _ok(f"{name} plays greedily, learns nothing and is reproducible (mean {np.mean(returns):.0f} here).")
+        raise ExerciseIncomplete(f"{name} gave different returns for the same seed ({returns} then {again}).")
+    return (
+        f"{name} plays greedily, learns nothing, leaves epsilon alone and replays the same seeds "
+        f"(returns {', '.join(f'{r:g}' for r in returns)}, time limit included)."
+    )
 
 
 # ----------------------------------------------------------------------------- notebook 06
-def check_moving_average(moving_average_fn: Callable[[Any, int], Any]) -> None:
+@_exercise("moving_average")
+def check_moving_average(moving_average_fn: Callable[[Any, int], Any]) -> str:
     """Check ``moving_average(values, window) -> array`` (notebook 06): the mean of each run of
     ``window`` consecutive values, ``len(values) - window + 1`` of them."""
     name = "moving_average"
-    _check_callable(name, moving_average_fn)
     rng = np.random.default_rng(6)
     cases = [(np.array([1.0, 2.0, 3.0, 4.0]), 2), (np.arange(10.0), 3), (rng.normal(size=200), 50), (np.ones(5), 5)]
     for values, window in cases:
-        got = _call(name, moving_average_fn, values.copy(), window)
+        got = _returned(name, moving_average_fn, values.copy(), window)
         try:
             arr = np.asarray(got, dtype=float).reshape(-1)
         except (TypeError, ValueError):
-            raise ExerciseIncomplete(f"{name} must return an array of numbers, got {got!r}.") from None
+            raise ExerciseIncomplete(f"{name} must return an array of numbers, got {got!r:.80}.") from None
         expected = moving_average(values, window)
+        shown = f"{name}({_fmt(values[:6])}{'...' if len(values) > 6 else ''}, {window})"
         if len(arr) != len(expected):
             hint = ""
-            if len(arr) == len(values):
-                hint = " It has one value per input, as mode='same' gives; use mode='valid'."
+            if len(arr) == len(expected) - 1:
+                hint = (
+                    " It is one short: the last full window starts at len(values) - window, so there are "
+                    "len(values) - window + 1 of them."
+                )
+            elif len(arr) == len(values):
+                same = np.convolve(values, np.ones(window) / window, mode="same")
+                hint = " It has one value per input, so it also averages windows that hang over an end of the data"
+                hint += (
+                    " (np.convolve's mode='same' pads them with zeros); keep only the full windows, mode='valid'."
+                    if np.allclose(arr, same)
+                    else "; keep only the windows that lie wholly inside it."
+                )
             elif len(arr) == len(values) + window - 1:
-                hint = " That is mode='full'; use mode='valid'."
+                hint = " That is np.convolve's mode='full'; keep only the full windows, mode='valid'."
             raise ExerciseIncomplete(
                 f"for {len(values)} values and window {window}, {name} returned {len(arr)} values; expected "
                 f"{len(expected)} (= {len(values)} - {window} + 1).{hint}"
             )
+        if np.allclose(arr, expected):
+            continue
         if np.allclose(arr, expected * window) and window > 1:
             raise ExerciseIncomplete(f"{name} returned window sums, not means: divide by the window ({window}).")
-        if not np.allclose(arr, expected):
+        if np.allclose(arr, expected * window / len(values)):
             raise ExerciseIncomplete(
-                f"{name}({np.round(values[:6], 3).tolist()}..., {window}) starts {np.round(arr[:3], 4).tolist()}; "
-                f"expected {np.round(expected[:3], 4).tolist()}."
+                f"{shown} divides by the number of values ({len(values)}); a mean over a window divides by the window."
             )
-    _ok(f"{name} is correct ({len(cases)} cases).")
+        raise ExerciseIncomplete(f"{shown} starts {_fmt(arr[:3])}; expected {_fmt(expected[:3])}.")
+    return f"{name} is correct ({len(cases)} cases)."
 
 
 # ----------------------------------------------------------------------------- notebook 08a
-def check_wilson_interval(wilson_fn: Callable[[int, int], Any]) -> None:
+def _wilson_with(
+    k: int,
+    n: int,
+    *,
+    z: float = 1.96,
+    z_for_z2: bool = False,
+    root_n2: bool = True,
+    centre_divided: bool = True,
+    half_divided: bool = True,
+    shift: bool = True,
+    shift_times_n: bool = False,
+    true_division: bool = True,
+    root: bool = True,
+) -> tuple[float, float]:
+    """The Wilson interval, with a switch for each of the usual slips."""
+    zz = z if z_for_z2 else z * z
+    p = k / n if true_division else k // n
+    d = 1 + zz / n
+    offset = (zz / 2 * n if shift_times_n else zz / (2 * n)) if shift else 0.0
+    centre = (p + offset) / (d if centre_divided else 1.0)
+    under = p * (1 - p) / n + zz / (4 * n * n if root_n2 else 4 * n)
+    half = z / (d if half_divided else 1.0) * (math.sqrt(under) if root else under)
+    return centre - half, centre + half
+
+
+def _wald(k: int, n: int) -> tuple[float, float]:
+    p = k / n
+    half = 1.96 * math.sqrt(p * (1 - p) / n)
+    return p - half, p + half
+
+
+def _centre_and_half(k: int, n: int) -> tuple[float, float]:
+    low, high = wilson_interval(k, n)
+    return (low + high) / 2, (high - low) / 2
+
+
+#: What each slip gives, and its name; told apart on the check's cases.
+_WILSON_SLIPS: list[tuple[Callable[[int, int], tuple[float, float]], str]] = [
+    (
+        _wald,
+        "That is the normal-approximation interval p +- 1.96 sqrt(p(1-p)/n), which has zero width at 0/n "
+        "and n/n; the Wilson interval shifts the centre by z^2/(2n) and adds z^2/(4n^2) under the root.",
+    ),
+    (lambda k, n: wilson_interval(k, n)[::-1], "The two ends are swapped: return (low, high)."),
+    (
+        lambda k, n: _wilson_with(k, n, z=1.0),
+        "It matches the formula with z = 1 (a 68% interval): the 95% interval uses z = 1.96 wherever the "
+        "formula has z.",
+    ),
+    (
+        lambda k, n: _wilson_with(k, n, z_for_z2=True),
+        "It matches the formula with z where it has z^2: the centre's shift, the denominator and the term "
+        "under the root all use z squared.",
+    ),
+    (lambda k, n: _wilson_with(k, n, root_n2=False), "It has z^2/(4n) under the root; that term is z^2/(4n^2)."),
+    (
+        lambda k, n: _wilson_with(k, n, centre_divided=False, half_divided=False),
+        "It leaves out the denominator 1 + z^2/n: both the centre and the half-width are divided by it.",
+    ),
+    (
+        lambda k, n: _wilson_with(k, n, half_divided=False),
+        "Only the centre is divided by 1 + z^2/n; the half-width is divided by it too.",
+    ),
+    (
+        lambda k, n: _wilson_with(k, n, shift=False),
+        "The centre lacks its shift z^2/(2n), which pulls it from p towards 1/2.",
+    ),
+    (_centre_and_half, "It returned (centre, half-width); return the interval's two ends (low, high)."),
+    (
+        lambda k, n: _wilson_with(k, n, true_division=False),
+        "The proportion came out 0 or 1: an integer division (//) where p needs a true division.",
+    ),
+    (
+        lambda k, n: _wilson_with(k, n, shift_times_n=True),
+        "The shift is z^2 divided by 2n; written z**2 / 2 * n it is multiplied by n.",
+    ),
+    (lambda k, n: _wilson_with(k, n, root=False), "The half-width needs the square root of the bracket."),
+    (
+        lambda k, n: (100 * wilson_interval(k, n)[0], 100 * wilson_interval(k, n)[1]),
+        "It returned percentages; return proportions between 0 and 1.",
+    ),
+]
+
+
+@_exercise("wilson")
+def check_wilson_interval(wilson_fn: Callable[[int, int], Any]) -> str:
     """Check ``wilson(successes, trials) -> (low, high)``, the Wilson 95% interval (notebook 08a).
 
     A z of 1.96 or of the exact 1.959964 both pass (they differ in the fifth decimal).
     """
     name = "wilson"
-    _check_callable(name, wilson_fn)
     cases = [(98, 100), (3, 7), (50, 100), (0, 10), (10, 10), (1, 1), (17, 20)]
+    results = []
     for k, n in cases:
-        got = _call(name, wilson_fn, k, n)
+        got = _returned(name, wilson_fn, k, n)
         try:
             low, high = (float(v) for v in got)
         except (TypeError, ValueError):
-            raise ExerciseIncomplete(f"{name}({k}, {n}) must return two numbers (low, high), got {got!r}.") from None
-        want_low, want_high = wilson_interval(k, n)
-        if abs(low - want_low) <= 1e-3 and abs(high - want_high) <= 1e-3:
-            continue
-        p = k / n
-        half = 1.96 * math.sqrt(p * (1 - p) / n)
-        hint = ""
-        if abs(low - (p - half)) <= 1e-3 and abs(high - (p + half)) <= 1e-3:
-            hint = (
-                " That is the normal-approximation interval p +- 1.96 sqrt(p(1-p)/n), which has zero width at"
-                " 0/n and n/n; the Wilson interval adds z^2/(2n) to the centre and z^2/(4n^2) under the root."
-            )
-        elif abs(low - want_high) <= 1e-3 and abs(high - want_low) <= 1e-3:
-            hint = " The two ends are swapped: return (low, high)."
-        raise ExerciseIncomplete(
-            f"for {k} successes in {n} trials, {name} returned ({low:.4f}, {high:.4f}); expected "
-            f"({want_low:.4f}, {want_high:.4f}).{hint}"
-        )
-    _ok(f"{name} is correct ({len(cases)} cases, 0/n and n/n included).")
+            raise ExerciseIncomplete(
+                f"{name}({k}, {n}) must return two numbers (low, high), got {got!r:.80}."
+            ) from None
+        results.append((low, high))
+
+    def near(a: tuple[float, float], b: tuple[float, float]) -> bool:
+        return abs(a[0] - b[0]) <= 1e-3 and abs(a[1] - b[1]) <= 1e-3
+
+    wanted = [wilson_interval(k, n) for k, n in cases]
+    wrong = [(c, g, w) for c, g, w in zip(cases, results, wanted, strict=True) if not near(g, w)]
+    if not wrong:
+        return f"{name} is correct ({len(cases)} cases, 0/n and n/n included)."
+    hint = next(
+        (
+            f" {message}"
+            for slip, message in _WILSON_SLIPS
+            if all(near(g, slip(k, n)) for g, (k, n) in zip(results, cases, strict=True))
+        ),
+        "",
+    )
+    (k, n), (low, high), (want_low, want_high) = wrong[0]
+    raise ExerciseIncomplete(
+        f"for {k} successes in {n} trials, {name} returned ({low:.4f}, {high:.4f}); expected "
+        f"({want_low:.4f}, {want_high:.4f}).{hint}"
+    )

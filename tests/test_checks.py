@@ -1,6 +1,14 @@
-"""The exercise checks pass any correct answer and name the common mistakes."""
+"""The exercise checks pass any correct answer and name the common mistakes.
 
+Each wrong answer below is one that students write; the words asserted are the ones that name
+its mistake. A right answer must pass with one ✓ line; a wrong one must fail quickly (a loop that
+never stops is stopped by the check, not by the test's time limit).
+"""
+
+import contextlib
 import math
+import signal
+import time
 
 import numpy as np
 import pytest
@@ -8,21 +16,52 @@ import pytest
 from helpers import checks
 from helpers.checks import ExerciseIncomplete, check_wilson_interval
 
+#: A check that takes longer than this, right or wrong, is too slow for a notebook.
+SECONDS = 5.0
+
+
+@contextlib.contextmanager
+def time_limit(seconds=SECONDS):
+    """Fail, rather than hang, if the block runs longer than ``seconds`` (where signals allow)."""
+    if not hasattr(signal, "setitimer"):
+        yield
+        return
+
+    def stop(signum, frame):
+        raise TimeoutError(f"the check ran for more than {seconds} s")
+
+    previous = signal.signal(signal.SIGALRM, stop)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+
 
 def fails(check, fn, *words):
-    with pytest.raises(ExerciseIncomplete) as info:
+    with time_limit(), pytest.raises(ExerciseIncomplete) as info:
         check(fn)
     message = str(info.value)
     for w in words:
         assert w in message, message
-    assert "Traceback" not in message
+    assert "Traceback" not in message and "helpers" not in message, message
     return message
 
 
-def passes(check, fn, capsys):
-    check(fn)
+def passes(check, fn, capsys, *, printed=False):
+    start = time.perf_counter()
+    with time_limit():
+        check(fn)
+    assert time.perf_counter() - start < SECONDS
     out = capsys.readouterr().out
-    assert out.startswith("✓") and out.count("\n") == 1
+    lines = out.splitlines()
+    assert out.startswith("✓") and out.endswith("\n"), out
+    if printed:
+        assert len(lines) == 2 and lines[1].startswith("(") and "during the check, hidden here" in lines[1], out
+    else:
+        assert len(lines) == 1, out
+    return lines
 
 
 def test_the_message_is_all_jupyter_shows():
@@ -42,27 +81,91 @@ def test_an_error_in_student_code_points_at_their_line():
     def broken(values, probabilities):
         return values[10]
 
-    message = fails(checks.check_expected_value, broken, "IndexError", "in your code, line", "values[10]")
-    assert "helpers" not in message
+    fails(checks.check_expected_value, broken, "IndexError", "in your code, line", "values[10]")
+
+
+def test_passing_something_else_than_the_function_is_named():
+    fails(checks.check_wilson_interval, 3, "pass the function itself", "check_wilson_interval(wilson)")
+
+
+# -------------------------------------------------------------- every check: None and prints
+def forgot_return(*args):
+    """A body that computes something and forgets to return it."""
+    _ = args
+
+
+@pytest.mark.parametrize(
+    "check",
+    [
+        checks.check_expected_value,
+        checks.check_next_state_probabilities,
+        checks.check_discretize_state,
+        checks.check_choose_action,
+        checks.check_decay_epsilon,
+        checks.check_train_agent,
+        checks.check_evaluate_agent,
+        checks.check_moving_average,
+        checks.check_wilson_interval,
+    ],
+    ids=lambda c: c.__name__,
+)
+def test_a_function_that_forgot_return_is_told_so(check):
+    fails(check, forgot_return, "returned None", "forget `return`")
+
+
+def test_debug_prints_are_reported_in_one_line(capsys):
+    def chatty(q, epsilon, rng):
+        print("q_values:", q)
+        return epsilon_greedy(q, epsilon, rng)
+
+    lines = passes(checks.check_choose_action, chatty, capsys, printed=True)
+    count = int(lines[1].split(" printed ")[1].split(" line")[0].replace(",", ""))
+    assert count > 10_000 and "'q_values: [0. 1.]'" in lines[1]
+
+
+def test_debug_prints_are_reported_after_a_failure_too(capsys):
+    def chatty_mean(values, probabilities):
+        print("values", values)
+        return float(np.mean(values))
+
+    message = fails(checks.check_expected_value, chatty_mean, "plain average", "printed 2 lines during the check")
+    assert capsys.readouterr().out == ""
+    assert message.count("\n") == 0
 
 
 # -------------------------------------------------------------- 00
 def test_expected_value(capsys):
     passes(checks.check_expected_value, lambda v, p: float(np.dot(v, p)), capsys)
     passes(checks.check_expected_value, lambda v, p: sum(x * q for x, q in zip(v, p, strict=True)), capsys)
+    passes(checks.check_expected_value, lambda v, p: np.average(v, weights=p), capsys)
+
+
+def test_expected_value_mistakes():
     fails(checks.check_expected_value, lambda v, p: float(np.mean(v)), "plain average", "probability")
-    fails(checks.check_expected_value, lambda v, p: np.multiply(v, p), "must return one number")
+    fails(checks.check_expected_value, lambda v, p: np.multiply(v, p), "products", "one number, their sum")
+    fails(checks.check_expected_value, lambda v, p: int(np.dot(v, p)), "rounded to a whole number")
+    fails(checks.check_expected_value, lambda v, p: float(np.dot(v, p)) / len(v), "divided by the number of values")
+    fails(checks.check_expected_value, lambda v, p: v @ p, "plain Python lists", "arrays")
 
 
 def test_next_state_probabilities(capsys):
     passes(checks.check_next_state_probabilities, lambda p, m: np.dot(p, m), capsys)
+    passes(checks.check_next_state_probabilities, lambda p, m: m.T @ p, capsys)
+    # A list of the right numbers is right too (notebook 00's next cell converts it).
     passes(
         checks.check_next_state_probabilities,
         lambda p, m: [sum(p[i] * m[i][j] for i in range(len(p))) for j in range(len(p))],
         capsys,
     )
-    fails(checks.check_next_state_probabilities, lambda p, m: m @ p, "P @ p", "p @ P")
+
+
+def test_next_state_probabilities_mistakes():
+    message = fails(checks.check_next_state_probabilities, lambda p, m: m @ p, "P p", "p P")
+    assert "np.dot" not in message  # the idea, not the answer's code
     fails(checks.check_next_state_probabilities, lambda p, m: (p @ m)[:1], "shape")
+    fails(checks.check_next_state_probabilities, lambda p, m: p * m, "element by element")
+    fails(checks.check_next_state_probabilities, lambda p, m: float((p @ m).sum()), "one number")
+    fails(checks.check_next_state_probabilities, lambda p, m: (p[:, None] * m).sum(axis=1), "unchanged")
 
 
 # -------------------------------------------------------------- 02
@@ -79,9 +182,25 @@ def searchsorted_variant(state, bins):
     return tuple(int(np.clip(i, 0, len(b) - 1)) for i, b in zip(idx, bins, strict=True))
 
 
+def bisect_on_lists(state, bins):
+    """Right, but NumPy 2 compares a float32 value with Python floats in float32."""
+    import bisect
+
+    return tuple(
+        min(max(bisect.bisect_right(b.tolist(), x) - 1, 0), len(b) - 1) for x, b in zip(state, bins, strict=True)
+    )
+
+
 def test_discretize_state_accepts_any_correct_answer(capsys):
     passes(checks.check_discretize_state, digitize_reference, capsys)
     passes(checks.check_discretize_state, searchsorted_variant, capsys)
+
+
+def test_discretize_state_accepts_a_bisect_over_python_floats(capsys):
+    # The probes still include float32 states, but none that float32 rounding alone moves across an edge.
+    passes(checks.check_discretize_state, bisect_on_lists, capsys)
+    probes = checks._discretize_probes(checks.create_bins(10), np.random.default_rng(2))
+    assert sum(p.dtype == np.float32 for p in probes) > 100
 
 
 def test_discretize_state_mistakes():
@@ -99,10 +218,17 @@ def test_discretize_state_mistakes():
             min(max(int(np.digitize(x, b, right=True)) - 1, 0), len(b) - 1) for x, b in zip(state, bins, strict=True)
         )
 
+    def from_the_width(state, bins):
+        return tuple(
+            min(max(int((x - b[0]) // (b[1] - b[0])), 0), len(b) - 1) for x, b in zip(state, bins, strict=True)
+        )
+
     fails(checks.check_discretize_state, no_minus_one, "off by one", "subtract 1")
-    fails(checks.check_discretize_state, no_clip, "outside the table", "Clip")
+    message = fails(checks.check_discretize_state, no_clip, "outside the table", "Clip")
+    assert "min(max(" not in message
     fails(checks.check_discretize_state, as_list, "must return a tuple", "list")
     fails(checks.check_discretize_state, right_closed, "off by one", "on an edge")
+    fails(checks.check_discretize_state, from_the_width, "just below the edge", "rounding error")
     fails(checks.check_discretize_state, lambda s, b: (0, 0), "4 whole-number indices")
 
 
@@ -131,16 +257,16 @@ def test_choose_action_mistakes():
     fails(
         checks.check_choose_action,
         lambda q, e, rng: int(np.argmin(q)) if rng.random() < e else int(np.argmax(q)),
-        "uniformly",
+        "never picked action",
     )
     # Over 3 actions, exploring only among the worse two is not uniform either.
     fails(
         checks.check_choose_action,
         lambda q, e, rng: int(rng.choice(np.flatnonzero(q != q.max()))) if rng.random() < e else int(np.argmax(q)),
-        "50/50",
+        "never picked action 0",
     )
     fails(checks.check_choose_action, lambda q, e, rng: int(rng.integers(len(q))), "never", "exploits")
-    fails(checks.check_choose_action, lambda q, e, rng: np.argmax(q) if rng.random() > e else 0.0, "as an int")
+    fails(checks.check_choose_action, lambda q, e, rng: np.argmax(q) if rng.random() > e else 0.0, "Q-values")
     fails(
         checks.check_choose_action,
         lambda q, e, rng: int(np.random.randint(len(q))) if np.random.random() < e else int(np.argmax(q)),  # noqa: NPY002
@@ -150,8 +276,38 @@ def test_choose_action_mistakes():
     fails(
         checks.check_choose_action,
         lambda q, e, rng: int(rng.integers(len(q))) if rng.random() < e / 3 else int(np.argmax(q)),
-        "50/50",
+        "uniformly",
     )
+
+
+def test_choose_action_names_the_random_range_and_the_comparison():
+    fails(
+        checks.check_choose_action,
+        lambda q, e, rng: int(rng.integers(len(q) - 1)) if rng.random() < e else int(np.argmax(q)),
+        "never picked action 2",
+        "excluded",
+    )
+    fails(
+        checks.check_choose_action,
+        lambda q, e, rng: int(rng.integers(len(q))) if rng.random() > e else int(np.argmax(q)),
+        "1 - epsilon",
+        "wrong way round",
+    )
+    fails(
+        checks.check_choose_action,
+        lambda q, e, rng: int(rng.integers(len(q))) if rng.random() < e else int(np.max(q)),
+        "highest value",
+        "not the position",
+    )
+
+
+def test_choose_action_ties_must_come_from_the_rng_too():
+    def np_random_ties(q, epsilon, rng):
+        if rng.random() < epsilon:
+            return int(rng.integers(len(q)))
+        return int(np.random.choice(np.flatnonzero(q == q.max())))  # noqa: NPY002
+
+    fails(checks.check_choose_action, np_random_ties, "same seed on a tie")
 
 
 def q_update(q, s, a, r, s2, terminated, alpha, gamma):
@@ -186,26 +342,84 @@ def test_update_q_value_mistakes():
         q_update(q, s, a, r, s2, terminated, alpha, gamma)
         return q
 
+    def mask_inverted(q, s, a, r, s2, terminated, alpha, gamma):
+        q[s + (a,)] += alpha * (r + gamma * np.max(q[s2]) * terminated - q[s + (a,)])
+
     fails(checks.check_update_q_value, bootstrap_always, "bootstraps on a terminal state")
     fails(checks.check_update_q_value, no_alpha, "forgot alpha")
     fails(checks.check_update_q_value, uses_min, "min")
     fails(checks.check_update_q_value, returns_copy, "did not change q_table", "in place")
+    fails(checks.check_update_q_value, mask_inverted, "wrong way round")
+
+
+def test_update_q_value_tells_apart_which_next_value_was_used():
+    # The updated action is the best action of neither row, so these no longer pass.
+    def same_action_next(q, s, a, r, s2, terminated, alpha, gamma):
+        q[s + (a,)] += alpha * (r + gamma * q[s2 + (a,)] * (1 - terminated) - q[s + (a,)])
+
+    def current_best_action(q, s, a, r, s2, terminated, alpha, gamma):
+        best = int(np.argmax(q[s]))
+        q[s + (a,)] += alpha * (r + gamma * q[s2 + (best,)] * (1 - terminated) - q[s + (a,)])
+
+    fails(checks.check_update_q_value, same_action_next, "same action", "max")
+    fails(checks.check_update_q_value, current_best_action, "current state's best action")
+
+
+def test_update_q_value_names_the_tuple_index():
+    def comma_index(q, s, a, r, s2, terminated, alpha, gamma):
+        q[s, a] += alpha * (r + gamma * np.max(q[s2]) * (1 - terminated) - q[s, a])
+
+    fails(checks.check_update_q_value, comma_index, "q_table[state, action]", "state + (action,)")
 
 
 # -------------------------------------------------------------- 04
 def test_decay_epsilon(capsys):
     passes(checks.check_decay_epsilon, lambda e, d, f: max(f, e * d), capsys)
-    fails(checks.check_decay_epsilon, lambda e, d, f: e * d if e > f else e, "below the floor")
+    passes(checks.check_decay_epsilon, lambda e, d, f: np.clip(e * d, f, None), capsys)
+    passes(checks.check_decay_epsilon, lambda e, d, f: e * d if e * d > f else f, capsys)
 
 
-def train_reference(env, agent, num_episodes, seed, *, done_flag=lambda te, tr: te, old_api=False, decay_alpha=True):
+@pytest.mark.parametrize(
+    ("answer", "words"),
+    [
+        (lambda e, d, f: e * d if e > f else e, ("before it multiplies",)),
+        (lambda e, d, f: e * d, ("never applies the floor",)),
+        (lambda e, d, f: int(max(f, e * d)), ("rounded to a whole number",)),
+        (lambda e, d, f: max(f, e) * d, ("floor before multiplying",)),
+        (lambda e, d, f: min(f, e * d), ("lower bound",)),
+        (lambda e, d, f: max(f, e * d * d), ("decays twice",)),
+        (lambda e, d, f: d * f, ("decay * floor",)),
+        (lambda e, d, f: max(f, e), ("never decays",)),
+        (lambda e, d, f: max(f, e * (1 - d)), ("1 - decay",)),
+        (lambda e, d, f: max(f, e - d), ("subtracted",)),
+        (lambda e, d, f: round(max(f, e * d), 2), ("unrounded",)),
+    ],
+)
+def test_decay_epsilon_names_each_slip(answer, words):
+    message = fails(checks.check_decay_epsilon, answer, *words)
+    assert "max(" not in message  # the idea, not the answer's code
+
+
+def train_reference(
+    env,
+    agent,
+    num_episodes,
+    seed,
+    *,
+    done_flag=lambda te, tr: te,
+    old_api=False,
+    decay_alpha=True,
+    stop=lambda te, tr: te or tr,
+    act=None,
+    reset_seed=lambda seed, episode: seed if episode == 0 else None,
+):
     returns = []
     for episode in range(num_episodes):
-        obs, _ = env.reset(seed=seed if episode == 0 else None)
+        obs, _ = env.reset(seed=reset_seed(seed, episode))
         state = agent.discretizer.indices(obs)
         total, done = 0.0, False
         while not done:
-            action = agent.choose_action(state)
+            action = agent.choose_action(state) if act is None else act(agent, state, obs)
             if old_api:
                 obs, reward, done, _info = env.step(action)
             else:
@@ -213,7 +427,7 @@ def train_reference(env, agent, num_episodes, seed, *, done_flag=lambda te, tr: 
             next_state = agent.discretizer.indices(obs)
             agent.update_q_value(state, action, reward, next_state, done_flag(terminated, truncated))
             state, total = next_state, total + reward
-            done = terminated or truncated
+            done = stop(terminated, truncated)
         agent.decay_epsilon()
         if decay_alpha:
             agent.decay_learning_rate()
@@ -223,6 +437,8 @@ def train_reference(env, agent, num_episodes, seed, *, done_flag=lambda te, tr: 
 
 def test_train_agent(capsys):
     passes(checks.check_train_agent, train_reference, capsys)
+    # Distinct seeds for every episode still replay nothing.
+    passes(checks.check_train_agent, lambda *a: train_reference(*a, reset_seed=lambda s, e: s + e), capsys)
 
 
 def test_train_agent_mistakes():
@@ -242,49 +458,181 @@ def test_train_agent_mistakes():
     fails(checks.check_train_agent, lambda *a: train_reference(*a, decay_alpha=False), "decay_learning_rate")
 
 
+def test_train_agent_rejects_the_same_seed_for_every_episode():
+    fails(
+        checks.check_train_agent,
+        lambda *a: train_reference(*a, reset_seed=lambda s, e: s),
+        "same seed",
+        "replays the same start",
+    )
+
+
+def test_train_agent_rejects_a_loop_that_never_explores():
+    fails(
+        checks.check_train_agent,
+        lambda *a: train_reference(*a, act=lambda agent, state, obs: int(np.argmax(agent.q_table[state]))),
+        "never calls agent.choose_action",
+        "never explores",
+    )
+    fails(
+        checks.check_train_agent,
+        lambda *a: train_reference(*a, act=lambda agent, state, obs: agent.greedy_action(obs)),
+        "greedy_action",
+        "never explores",
+    )
+
+
+def test_train_agent_stops_a_loop_that_would_never_end():
+    fails(
+        checks.check_train_agent,
+        lambda *a: train_reference(*a, stop=lambda te, tr: te),
+        "stops only when terminated",
+        "truncated",
+    )
+    fails(
+        checks.check_train_agent, lambda *a: train_reference(*a, stop=lambda te, tr: False), "never stops", "done flag"
+    )
+
+
+def test_train_agent_names_a_loop_that_resets_once():
+    def resets_once(env, agent, num_episodes, seed):
+        returns = []
+        obs, _ = env.reset(seed=seed)
+        for _ in range(num_episodes):
+            state = agent.discretizer.indices(obs)
+            total, done = 0.0, False
+            while not done:
+                action = agent.choose_action(state)
+                obs, reward, terminated, truncated, _ = env.step(action)
+                next_state = agent.discretizer.indices(obs)
+                agent.update_q_value(state, action, reward, next_state, terminated)
+                state, total, done = next_state, total + reward, terminated or truncated
+            agent.decay_epsilon()
+            agent.decay_learning_rate()
+            returns.append(total)
+        return returns
+
+    message = fails(checks.check_train_agent, resets_once, "env.reset 1 time(s) for 3 episodes", "own reset")
+    assert "kept stepping" not in message
+
+
 # -------------------------------------------------------------- 05
-def evaluate_reference(env, agent, num_episodes, seed):
+def evaluate_reference(env, agent, num_episodes, seed, *, seeds=None, act=None, stop=None, start=0.0):
     returns = []
     for i in range(num_episodes):
-        obs, _ = env.reset(seed=seed + i)
-        total, done = 0.0, False
+        obs, _ = env.reset(seed=seed + i if seeds is None else seeds(seed, i))
+        total, done = start, False
         while not done:
-            obs, r, terminated, truncated, _ = env.step(agent.greedy_action(obs))
-            total, done = total + r, terminated or truncated
+            action = agent.greedy_action(obs) if act is None else act(agent, obs)
+            obs, r, terminated, truncated, _ = env.step(action)
+            total += r
+            done = terminated or truncated if stop is None else stop(terminated, truncated)
         returns.append(total)
     return returns
 
 
 def test_evaluate_agent(capsys):
     passes(checks.check_evaluate_agent, evaluate_reference, capsys)
+    passes(
+        checks.check_evaluate_agent,
+        lambda *a: evaluate_reference(
+            *a, act=lambda agent, obs: int(np.argmax(agent.q_table[agent.discretizer.indices(obs)]))
+        ),
+        capsys,
+    )
+
+
+def test_evaluate_agent_reaches_the_time_limit_and_a_fall():
+    agent = checks._balancing_agent()
+    returns = checks._greedy_returns(agent, [15 + i for i in range(5)])
+    assert 500.0 in returns and min(returns) < 500.0
 
 
 def test_evaluate_agent_mistakes():
-    def explores(env, agent, num_episodes, seed):
+    def unseeded(env, agent, num_episodes, seed):
+        return evaluate_reference(env, agent, num_episodes, seed, seeds=lambda s, i: None)
+
+    fails(
+        checks.check_evaluate_agent,
+        lambda *a: evaluate_reference(*a, act=lambda agent, obs: agent.choose_action(agent.discretizer.indices(obs))),
+        "still explores",
+    )
+    fails(checks.check_evaluate_agent, unseeded, "never seeds", "seed + i")
+
+
+def test_evaluate_agent_compares_exactly():
+    fails(checks.check_evaluate_agent, lambda *a: evaluate_reference(*a, seeds=lambda s, i: s), "same seed")
+    fails(checks.check_evaluate_agent, lambda *a: evaluate_reference(*a, seeds=lambda s, i: s + i + 1), "seed + 1")
+    fails(checks.check_evaluate_agent, lambda *a: evaluate_reference(*a, start=1.0), "off by one")
+
+    def capped(env, agent, num_episodes, seed):
         returns = []
         for i in range(num_episodes):
             obs, _ = env.reset(seed=seed + i)
-            total, done = 0.0, False
-            while not done:
-                action = agent.choose_action(agent.discretizer.indices(obs))
-                obs, r, terminated, truncated, _ = env.step(action)
-                total, done = total + r, terminated or truncated
+            total = 0.0
+            for _ in range(200):  # the source's cap
+                obs, r, terminated, truncated, _ = env.step(agent.greedy_action(obs))
+                total += r
+                if terminated or truncated:
+                    break
             returns.append(total)
         return returns
 
-    def unseeded(env, agent, num_episodes, seed):
-        return evaluate_reference(env, agent, num_episodes, int(np.random.default_rng().integers(10**6)))
+    fails(checks.check_evaluate_agent, capped, "stops every episode at 200 steps", "no cap of its own")
 
-    fails(checks.check_evaluate_agent, explores, "still explores")
-    fails(checks.check_evaluate_agent, unseeded, "same seed", "Seed each episode")
+
+def test_evaluate_agent_must_leave_epsilon_alone():
+    def zero_epsilon(env, agent, num_episodes, seed):
+        agent.epsilon = 0.0
+        return evaluate_reference(
+            env, agent, num_episodes, seed, act=lambda agent, obs: agent.choose_action(agent.discretizer.indices(obs))
+        )
+
+    fails(checks.check_evaluate_agent, zero_epsilon, "changed agent.epsilon", "greedy_action")
+
+
+def test_evaluate_agent_names_a_discretized_state_passed_to_greedy_action():
+    message = fails(
+        checks.check_evaluate_agent,
+        lambda *a: evaluate_reference(*a, act=lambda agent, obs: agent.greedy_action(agent.discretizer.indices(obs))),
+        "discretized state",
+        "raw observation",
+    )
+    assert "still explores" not in message
+
+
+def test_evaluate_agent_stops_a_loop_that_would_never_end():
+    fails(checks.check_evaluate_agent, lambda *a: evaluate_reference(*a, stop=lambda te, tr: False), "never stops")
+    fails(
+        checks.check_evaluate_agent,
+        lambda *a: evaluate_reference(*a, stop=lambda te, tr: te),
+        "stops only when terminated",
+        "time limit",
+    )
 
 
 # -------------------------------------------------------------- 06
 def test_moving_average(capsys):
     passes(checks.check_moving_average, lambda x, w: np.convolve(x, np.ones(w) / w, mode="valid"), capsys)
     passes(checks.check_moving_average, lambda x, w: [sum(x[i : i + w]) / w for i in range(len(x) - w + 1)], capsys)
+    passes(
+        checks.check_moving_average, lambda x, w: np.lib.stride_tricks.sliding_window_view(x, w).mean(axis=1), capsys
+    )
+
+
+def test_moving_average_mistakes():
     fails(checks.check_moving_average, lambda x, w: np.convolve(x, np.ones(w) / w, mode="same"), "mode='same'")
     fails(checks.check_moving_average, lambda x, w: np.convolve(x, np.ones(w), mode="valid"), "window sums")
+    fails(
+        checks.check_moving_average,
+        lambda x, w: np.array([np.mean(x[i : i + w]) for i in range(len(x) - w)]),
+        "one short",
+    )
+    fails(
+        checks.check_moving_average,
+        lambda x, w: np.array([np.mean(x[i : i + w]) for i in range(len(x))]),
+        "hang over an end",
+    )
 
 
 # ----------------------------------------------------------------------------- notebook 08a
@@ -297,8 +645,8 @@ def _wilson_by_hand(k, n, z=1.96):
 
 
 def test_wilson_check_passes_a_correct_answer(capsys):
-    check_wilson_interval(_wilson_by_hand)
-    assert capsys.readouterr().out.startswith("✓")
+    passes(check_wilson_interval, _wilson_by_hand, capsys)
+    passes(check_wilson_interval, lambda k, n: list(_wilson_by_hand(k, n, z=1.959964)), capsys)
 
 
 def test_wilson_check_names_the_normal_approximation():
@@ -307,20 +655,42 @@ def test_wilson_check_names_the_normal_approximation():
         half = 1.96 * math.sqrt(p * (1 - p) / n)
         return p - half, p + half
 
-    with pytest.raises(ExerciseIncomplete, match="normal-approximation interval"):
-        check_wilson_interval(wald)
+    fails(check_wilson_interval, wald, "normal-approximation interval")
 
 
 def test_wilson_check_names_swapped_ends_and_wrong_types():
-    with pytest.raises(ExerciseIncomplete, match="swapped"):
-        check_wilson_interval(lambda k, n: _wilson_by_hand(k, n)[::-1])
-    with pytest.raises(ExerciseIncomplete, match="must return two numbers"):
-        check_wilson_interval(lambda k, n: k / n)
+    fails(check_wilson_interval, lambda k, n: _wilson_by_hand(k, n)[::-1], "swapped")
+    fails(check_wilson_interval, lambda k, n: k / n, "must return two numbers")
+
+
+def wilson_slip(k, n, *, z=1.96, zz=None, root_n2=True, divided=(True, True), shift=True, floor_division=False):
+    zz = z * z if zz is None else zz
+    p = k // n if floor_division else k / n
+    d = 1 + zz / n
+    centre = (p + (zz / (2 * n) if shift else 0)) / (d if divided[0] else 1)
+    half = z / (d if divided[1] else 1) * math.sqrt(p * (1 - p) / n + zz / (4 * n * n if root_n2 else 4 * n))
+    return centre - half, centre + half
+
+
+@pytest.mark.parametrize(
+    ("answer", "words"),
+    [
+        (lambda k, n: wilson_slip(k, n, z=1.0), ("z = 1",)),
+        (lambda k, n: wilson_slip(k, n, zz=1.96), ("z where it has z^2",)),
+        (lambda k, n: wilson_slip(k, n, root_n2=False), ("z^2/(4n) under the root",)),
+        (lambda k, n: wilson_slip(k, n, divided=(False, False)), ("denominator 1 + z^2/n",)),
+        (lambda k, n: wilson_slip(k, n, divided=(True, False)), ("half-width is divided by it too",)),
+        (lambda k, n: wilson_slip(k, n, shift=False), ("lacks its shift",)),
+        (lambda k, n: wilson_slip(k, n, floor_division=True), ("integer division",)),
+        (lambda k, n: (sum(_wilson_by_hand(k, n)) / 2, np.ptp(_wilson_by_hand(k, n)) / 2), ("centre, half-width",)),
+    ],
+)
+def test_wilson_check_names_each_slip(answer, words):
+    fails(check_wilson_interval, answer, *words)
 
 
 def test_wilson_check_on_an_unfinished_stub():
     def stub(k, n):
         raise NotImplementedError()
 
-    with pytest.raises(ExerciseIncomplete, match="not written yet"):
-        check_wilson_interval(stub)
+    fails(check_wilson_interval, stub, "not written yet")
