@@ -1,4 +1,4 @@
-"""Shared fixtures for the helpers' tests."""
+"""Shared fixtures for the helpers' tests (what every run needs is in the conftest.py above)."""
 
 import os
 
@@ -8,11 +8,6 @@ import pytest
 # Rendering tests must never open a window or print SDL noise, whatever machine runs them.
 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 os.environ.setdefault("MPLBACKEND", "Agg")
-
-# Every notebook run under test asserts its claims strictly (helpers.claims): nbval's kernels
-# inherit this, so a notebook whose settings block differs from what it ships with stops at once.
-# Only tests/test_notebook_changes.py, which changes settings on purpose, starts kernels without it.
-os.environ["HELPERS_STRICT_CLAIMS"] = "1"
 
 
 @pytest.fixture

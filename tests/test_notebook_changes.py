@@ -4,7 +4,7 @@ Each case edits a notebook the way a student would (a value in its "what you may
 or the experiment a "Try it" cell suggests), runs it in a fresh kernel as a student's kernel runs
 (no strict-claims variable), and requires that no cell ends in an error and nothing is written to
 stderr. A case that changes the settings must also see the notebook say so. What each run printed
-as notes is written to ``test-artifacts/notebook-changes.txt``.
+as notes is written to ``test-artifacts/notebook-changes/<case>.txt``.
 
 The shipped notebooks themselves run under nbval with every claim strict (tests/conftest.py).
 """
@@ -24,7 +24,7 @@ from helpers.claims import STRICT_CLAIMS_VARIABLE
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = ROOT / "notebooks"
-ARTIFACTS = ROOT / "test-artifacts"
+ARTIFACTS = ROOT / "test-artifacts" / "notebook-changes"
 
 
 @dataclass(frozen=True)
@@ -61,6 +61,21 @@ CHANGES = [
         (("N_EPISODES = 1000", "N_EPISODES = 10"), ("SEED = 0", "SEED = 5")),
     ),
     Change("01_environment", "another seed", (("SEED = 0", "SEED = 123"),)),
+    # 02: the weaker agent its settings block suggests, the other preset, another seed, fewer episodes.
+    Change(
+        "02_discretization",
+        "a weaker agent",
+        (('config = get_preset("tuned")', 'config = get_preset("tuned").replace(episodes=100)'),),
+    ),
+    Change(
+        "02_discretization", "the source preset", (('config = get_preset("tuned")', 'config = get_preset("source")'),)
+    ),
+    Change("02_discretization", "another seed", (("SEED = 0", "SEED = 11"),)),
+    Change(
+        "02_discretization",
+        "few episodes watched",
+        (("N_RANDOM_EPISODES = 1000", "N_RANDOM_EPISODES = 20"), ("N_GREEDY_EPISODES = 10", "N_GREEDY_EPISODES = 1")),
+    ),
     # 03: its one setting, the seed.
     Change("03_agent", "seed 1", (("SEED = 0", "SEED = 1"),)),
     Change("03_agent", "seed 42", (("SEED = 0", "SEED = 42"),)),
@@ -190,6 +205,109 @@ CHANGES = [
         "    print(done.stdout)",
         changes_settings=False,
     ),
+    # 08a: its settings block's suggestions (another seed range, half the budget, fewer sweep seeds), and
+    # changes of our own: a budget too small to solve, rarer evaluations with a tiny sweep, a single seed.
+    Change("08a_parameter_tuning", "another seed range", (("SEEDS = range(100)", "SEEDS = range(100, 200)"),)),
+    Change("08a_parameter_tuning", "half the budget", (("BUDGET = 100_000", "BUDGET = 50_000"),)),
+    Change("08a_parameter_tuning", "five sweep seeds", (("SWEEP_SEEDS = range(20)", "SWEEP_SEEDS = range(5)"),)),
+    Change("08a_parameter_tuning", "a budget too small to solve", (("BUDGET = 100_000", "BUDGET = 1_000"),)),
+    Change(
+        "08a_parameter_tuning",
+        "rare evaluations, three sweep seeds",
+        (("EVAL_EVERY = 2_000", "EVAL_EVERY = 5_000"), ("SWEEP_SEEDS = range(20)", "SWEEP_SEEDS = range(3)")),
+    ),
+    Change(
+        "08a_parameter_tuning",
+        "one seed, one sweep seed",
+        (("SEEDS = range(100)", "SEEDS = range(1)"), ("SWEEP_SEEDS = range(20)", "SWEEP_SEEDS = range(1)")),
+    ),
+    # 09: its Try it's suggestions (variants added to ABLATIONS, the tuned preset's epsilon floor at 0.1,
+    # another CHUNK, GAP_SEEDS elsewhere, more ablation and variance seeds), and changes of our own.
+    Change(
+        "09_common_issues",
+        "combined fixes",
+        (
+            (
+                '"500-step training episodes": source.replace(max_steps=tuned.max_steps),\n',
+                '"500-step training episodes": source.replace(max_steps=tuned.max_steps),\n'
+                '    "random tie-breaks and live bins": source.replace(tie_break="random", **live_bins),\n'
+                '    "all three": source.replace(tie_break="random", max_steps=tuned.max_steps, **live_bins),\n',
+            ),
+        ),
+    ),
+    Change(
+        "09_common_issues",
+        "live bins and the tuned schedules",
+        (
+            (
+                '"500-step training episodes": source.replace(max_steps=tuned.max_steps),\n',
+                '"500-step training episodes": source.replace(max_steps=tuned.max_steps),\n'
+                '    "live bins, tuned schedules": source.replace(**live_bins, **tuned_schedules),\n',
+            ),
+        ),
+    ),
+    Change(
+        "09_common_issues",
+        "more bins",
+        (
+            (
+                '"500-step training episodes": source.replace(max_steps=tuned.max_steps),\n',
+                '"500-step training episodes": source.replace(max_steps=tuned.max_steps),\n'
+                '    "20 bins per variable": source.replace(bins=(20, 20, 20, 20)),\n',
+            ),
+        ),
+    ),
+    Change(
+        "09_common_issues",
+        "tuned epsilon floor 0.1",
+        (('tuned = get_preset("tuned")', 'tuned = get_preset("tuned").replace(epsilon_min=0.1)'),),
+    ),
+    Change("09_common_issues", "chunks of 15", (("CHUNK = 10", "CHUNK = 15"),)),
+    Change("09_common_issues", "gap seeds from 20", (("GAP_SEEDS = range(20)", "GAP_SEEDS = range(20, 40)"),)),
+    Change(
+        "09_common_issues",
+        "every source seed in the ablation",
+        (("ABLATION_SEEDS = SOURCE_SEEDS[:2]", "ABLATION_SEEDS = SOURCE_SEEDS"),),
+    ),
+    Change(
+        "09_common_issues",
+        "thirty variance seeds",
+        (("VARIANCE_SEEDS = tuple(range(10))", "VARIANCE_SEEDS = tuple(range(30))"),),
+    ),
+    Change(
+        "09_common_issues",
+        "one source seed, one variance seed",
+        (
+            ("SOURCE_SEEDS = (0, 1, 2)", "SOURCE_SEEDS = (0,)"),
+            ("VARIANCE_SEEDS = tuple(range(10))", "VARIANCE_SEEDS = (0,)"),
+        ),
+    ),
+    Change(
+        "09_common_issues",
+        "a shorter source run, no gap seed with both gaps",
+        (
+            ('source = get_preset("source")', 'source = get_preset("source").replace(episodes=500)'),
+            ("GAP_SEEDS = range(20)", "GAP_SEEDS = range(3)"),
+        ),
+    ),
+    Change(
+        "09_common_issues",
+        "the tuned preset as the source",
+        (('source = get_preset("source")', 'source = get_preset("tuned")'),),
+    ),
+    Change(
+        "09_common_issues",
+        "ablation seeds outside the source's, no tie-break variant",
+        (
+            ("ABLATION_SEEDS = SOURCE_SEEDS[:2]", "ABLATION_SEEDS = (3,)"),
+            ('    "random tie-breaks": source.replace(tie_break="random"),\n', ""),
+        ),
+    ),
+    Change(
+        "09_common_issues",
+        "half the variance steps",
+        (("VARIANCE_STEPS, EVAL_EVERY = 20_000, 500", "VARIANCE_STEPS, EVAL_EVERY = 10_000, 1_000"),),
+    ),
     # 10: its Try it's suggestions.
     Change("10_conclusion", "another seed", (("SEED = 0", "SEED = 4"),)),
     Change("10_conclusion", "the source preset", (('config = get_preset("tuned")', 'config = get_preset("source")'),)),
@@ -203,27 +321,7 @@ CHANGES = [
         "assert done.returncode == 0, done.stderr\nprint(done.stdout)",
         changes_settings=False,
     ),
-    # 02: the weaker agent its settings block suggests, the other preset, another seed, fewer episodes.
-    Change(
-        "02_discretization",
-        "a weaker agent",
-        (('config = get_preset("tuned")', 'config = get_preset("tuned").replace(episodes=100)'),),
-    ),
-    Change(
-        "02_discretization", "the source preset", (('config = get_preset("tuned")', 'config = get_preset("source")'),)
-    ),
-    Change("02_discretization", "another seed", (("SEED = 0", "SEED = 11"),)),
-    Change(
-        "02_discretization",
-        "few episodes watched",
-        (("N_RANDOM_EPISODES = 1000", "N_RANDOM_EPISODES = 20"), ("N_GREEDY_EPISODES = 10", "N_GREEDY_EPISODES = 1")),
-    ),
 ]
-
-
-@pytest.fixture(scope="module", autouse=True)
-def _fresh_log():
-    (ARTIFACTS / "notebook-changes.txt").unlink(missing_ok=True)
 
 
 def _apply(nb: nbformat.NotebookNode, change: Change) -> None:
@@ -247,9 +345,8 @@ def _text(output: nbformat.NotebookNode) -> str:
     return str(output.get("data", {}).get("text/plain", ""))
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("change", CHANGES, ids=lambda c: c.id)
-def test_a_changed_notebook_runs_to_the_end(change, monkeypatch):
+def _run(change: Change, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Run the changed notebook in a fresh kernel; fail on any error output or stderr."""
     path = NOTEBOOKS / f"{change.notebook}.ipynb"
     nb = nbformat.read(path, as_version=4)
     _apply(nb, change)
@@ -270,9 +367,97 @@ def test_a_changed_notebook_runs_to_the_end(change, monkeypatch):
             elif output.output_type == "stream" and output.name == "stderr":
                 problems.append(f"cell {index} wrote to stderr: {text[:500]}")
             notes += [line for line in text.splitlines() if line.startswith("ⓘ")]
-    ARTIFACTS.mkdir(exist_ok=True)
-    with open(ARTIFACTS / "notebook-changes.txt", "a", encoding="utf-8") as log:
-        log.write(f"\n## {change.id} ({seconds:.1f} s)\n" + "".join(f"{note}\n" for note in notes))
+    ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    (ARTIFACTS / f"{change.id}.txt").write_text(
+        f"{change.notebook} with '{change.name}': {seconds:.1f} s\n" + "".join(f"{note}\n" for note in notes),
+        encoding="utf-8",
+    )
     assert not problems, f"{change.notebook} with '{change.name}':\n" + "\n".join(problems)
     if change.changes_settings:
         assert any(note.startswith("ⓘ Your settings:") for note in notes), "the notebook did not see the change"
+
+
+def _cases(notebook: str) -> list:
+    return [pytest.param(c, id=c.id) for c in CHANGES if c.notebook == notebook]
+
+
+# One class per notebook: make test runs on every core (pytest-xdist, --dist loadscope), which keeps a
+# class's cases on one worker and runs the classes, and the other test files, side by side.
+@pytest.mark.slow
+class TestChanges01:
+    @pytest.mark.parametrize("change", _cases("01_environment"))
+    def test_runs_to_the_end(self, change, monkeypatch):
+        _run(change, monkeypatch)
+
+
+@pytest.mark.slow
+class TestChanges02:
+    @pytest.mark.parametrize("change", _cases("02_discretization"))
+    def test_runs_to_the_end(self, change, monkeypatch):
+        _run(change, monkeypatch)
+
+
+@pytest.mark.slow
+class TestChanges03:
+    @pytest.mark.parametrize("change", _cases("03_agent"))
+    def test_runs_to_the_end(self, change, monkeypatch):
+        _run(change, monkeypatch)
+
+
+@pytest.mark.slow
+class TestChanges04:
+    @pytest.mark.parametrize("change", _cases("04_training"))
+    def test_runs_to_the_end(self, change, monkeypatch):
+        _run(change, monkeypatch)
+
+
+@pytest.mark.slow
+class TestChanges05:
+    @pytest.mark.parametrize("change", _cases("05_evaluation"))
+    def test_runs_to_the_end(self, change, monkeypatch):
+        _run(change, monkeypatch)
+
+
+@pytest.mark.slow
+class TestChanges06:
+    @pytest.mark.parametrize("change", _cases("06_visualizing"))
+    def test_runs_to_the_end(self, change, monkeypatch):
+        _run(change, monkeypatch)
+
+
+@pytest.mark.slow
+class TestChanges07:
+    @pytest.mark.parametrize("change", _cases("07_complete_project"))
+    def test_runs_to_the_end(self, change, monkeypatch):
+        _run(change, monkeypatch)
+
+
+@pytest.mark.slow
+class TestChanges08a:
+    @pytest.mark.parametrize("change", _cases("08a_parameter_tuning"))
+    def test_runs_to_the_end(self, change, monkeypatch):
+        _run(change, monkeypatch)
+
+
+@pytest.mark.slow
+class TestChanges09:
+    @pytest.mark.parametrize("change", _cases("09_common_issues"))
+    def test_runs_to_the_end(self, change, monkeypatch):
+        _run(change, monkeypatch)
+
+
+@pytest.mark.slow
+class TestChanges10:
+    @pytest.mark.parametrize("change", _cases("10_conclusion"))
+    def test_runs_to_the_end(self, change, monkeypatch):
+        _run(change, monkeypatch)
+
+
+def test_every_notebook_with_settings_has_cases_and_every_case_a_notebook():
+    with_settings = {
+        path.stem
+        for path in NOTEBOOKS.glob("*.ipynb")
+        if any(c.cell_type == "code" and "what you may change" in c.source for c in nbformat.read(path, 4).cells)
+    }
+    assert with_settings == {c.notebook for c in CHANGES}
+    assert len({c.id for c in CHANGES}) == len(CHANGES), "two cases share a name"
