@@ -665,6 +665,11 @@ def check_decay_epsilon(decay_epsilon: Callable[[float, float, float], float]) -
     slips = [
         (lambda e, d, f: e * d, "never applies the floor: epsilon * decay can fall below it."),
         (
+            lambda e, d, f: e * d if e > f else f,
+            "compares epsilon with the floor before it multiplies, so the product can still fall below the "
+            "floor; the floor must hold for the result.",
+        ),
+        (
             lambda e, d, f: e * d if e > f else e,
             "tests the floor before it multiplies (the source document's rule), so the last step can take "
             "epsilon below the floor; the floor must hold for the result.",
@@ -814,9 +819,10 @@ class _Guard(gym.Wrapper):
                     "until a step count of its own: stop when terminated or truncated is True."
                 )
         late = [e for e in self.episodes if e.after]
-        if late and len(self.episodes) < episodes:
+        played = self.played()
+        if late and len(played) < episodes:
             return (
-                f"{name} called env.reset {len(self.episodes)} time(s) for {episodes} episodes, so the episodes "
+                f"{name} called env.reset {len(played)} time(s) for {episodes} episodes, so the episodes "
                 "after the first stepped on from where the last one ended. Each episode starts with its own reset."
             )
         if late:
@@ -824,9 +830,13 @@ class _Guard(gym.Wrapper):
                 f"{name} kept stepping after the episode ended ({late[0].after} more step(s)): stop as soon as "
                 "terminated or truncated is True."
             )
-        if len(self.episodes) != episodes:
-            return f"{name} reset the environment {len(self.episodes)} times for {episodes} episodes; once per episode."
+        if len(played) != episodes:
+            return f"{name} played {len(played)} episodes where it was asked for {episodes}."
         return None
+
+    def played(self) -> list[_Episode]:
+        """The episodes that were stepped (a reset straight after another one plays nothing)."""
+        return [e for e in self.episodes if e.steps]
 
 
 class _WatchedAgent(QLearningAgent):
@@ -885,10 +895,10 @@ def _train_mistake(name: str, env: _Guard, agent: _WatchedAgent, returns: list[f
     seeds = [e.seed for e in env.episodes]
     if seeds[0] != 42:
         return f"{name} must seed the first reset with the seed it is given; the first reset got seed={seeds[0]}."
-    later = [s for s in seeds[1:] if s is not None]
-    if later and len(set(seeds)) < len(seeds):
+    given = [s for s in seeds if s is not None]
+    if len(set(given)) < len(given):
         return (
-            f"{name} reset every episode with the same seed ({later[0]}): each episode replays the same start. "
+            f"{name} reset every episode with the same seed ({given[-1]}): each episode replays the same start. "
             "Seed only the first reset; later resets continue the environment's random stream."
         )
     steps = sum(e.steps for e in env.episodes)
@@ -1096,7 +1106,7 @@ def check_evaluate_agent(evaluate_agent: Callable[..., Any]) -> str:
             f"{name} passes a discretized state to agent.greedy_action, which takes the raw observation from "
             "the environment (it discretizes it itself)."
         )
-    mistake = _seed_mistake(name, [e.seed for e in env.episodes], seed)
+    mistake = _seed_mistake(name, [e.seed for e in env.played()], seed)
     if mistake:
         raise ExerciseIncomplete(mistake)
     if returns != reference:
