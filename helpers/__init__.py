@@ -16,6 +16,7 @@ _os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 _os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 _os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
 
+from helpers._unfinished import register as _register_unfinished
 from helpers.agent import QLearningAgent
 from helpers.checks import (
     ExerciseIncomplete,
@@ -70,6 +71,10 @@ from helpers.training import (
 )
 from helpers.vectorized import MultiSeedResult, evaluate_agents, make_vector_env, train_agents
 from helpers.widgets import EpisodePlayer, QTableExplorer, TrainingExplorer
+
+# Inside IPython, an unfinished exercise's NotImplementedError shows as one plain line wherever it
+# surfaces, as in its check cell; elsewhere this does nothing.
+_register_unfinished()
 
 __version__ = "1.0.0"
 

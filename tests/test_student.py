@@ -93,3 +93,46 @@ def test_running_a_student_copy_stops_at_the_first_exercise_with_a_plain_message
     assert "is not written yet" in shown and "raise NotImplementedError()" in shown
     assert "helpers" not in shown and "Traceback" not in shown and "File " not in shown
     assert len(error.traceback) == 1
+
+
+def exercise_names(notebook: nbformat.NotebookNode) -> set[str]:
+    """The functions the student writes: those defined in the notebook's solution cells."""
+    return {
+        name
+        for cell in notebook.cells
+        if cell.metadata.get("nbgrader", {}).get("solution")
+        for name in re.findall(r"^def (\w+)\(", cell.source, re.M)
+    }
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path", WITH_EXERCISES, ids=lambda p: p.name)
+def test_running_a_student_copy_cell_by_cell_shows_no_traceback(path):
+    # Shift+Enter through every cell: past each check, the cells that use an unfinished exercise
+    # fail too, and each must say so in one line, naming the exercise.
+    student = student_notebook(nbformat.read(path, as_version=4))
+    names = exercise_names(student)
+    client = NotebookClient(
+        student,
+        timeout=600,
+        kernel_name="python3",
+        allow_errors=True,
+        resources={"metadata": {"path": str(path.parent)}},
+    )
+    client.execute()
+    errors, problems = 0, []
+    for i, cell in enumerate(student.cells):
+        for out in cell.get("outputs", []) if cell.cell_type == "code" else []:
+            if out.output_type != "error":
+                continue
+            errors += 1
+            shown = "\n".join(out.traceback)
+            plain = len(out.traceback) == 1 and not any(w in shown for w in ("Traceback", "File ", "helpers"))
+            unfinished = out.ename in ("ExerciseIncomplete", "NotImplementedError") and any(n in shown for n in names)
+            if not (plain and unfinished):
+                first_line = cell.source.strip().splitlines()[0] if cell.source.strip() else ""
+                problems.append(f"cell {i} ({first_line!r}): {out.ename}: {out.evalue}")
+    assert errors >= len(names), "every unfinished exercise should stop at least its own check"
+    assert not problems, f"{path.name}: cells that fail for another reason than an unfinished exercise:\n" + "\n".join(
+        problems
+    )
