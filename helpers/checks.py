@@ -441,20 +441,25 @@ def check_choose_action(choose_action: Callable[..., Any]) -> str:
             out.append(int(a))
         return np.array(out)
 
-    two, three = [0.0, 1.0], [2.0, 0.5, -1.0]  # greedy: action 1, then action 0
-    greedy_two = draws(two, 0.0, 0, 400)
-    greedy_three = draws(three, 0.0, 1, 400)
-    explore_two = draws(two, 1.0, 2, 4000)
-    explore_three = draws(three, 1.0, 3, 3000)
-    exploits = (greedy_two == 1).all() and (greedy_three == 0).all()
+    # Greedy probes: the best action, the worst and int(highest value) differ in at least one row,
+    # and no value is a whole number that could pass for an action.
+    rows = [[0.2, 0.7], [2.0, 0.5, -1.0], [1.5, 3.0, 0.25, 2.0]]
+    greedy = [draws(q, 0.0, seed, 300) for seed, q in enumerate(rows)]
+    two, three = rows[0], rows[1]
+    explore_two = draws(two, 1.0, 3, 4000)
+    explore_three = draws(three, 1.0, 4, 3000)
     explores = (explore_two == 0).any() or (explore_three != 0).any()
-    if not exploits:
-        if (greedy_three == 2).all() and (greedy_two == 1).all():
+
+    def always(rule: Callable[[list[float]], int]) -> bool:
+        return all((g == rule(q)).all() for g, q in zip(greedy, rows, strict=True))
+
+    if not always(lambda q: int(np.argmax(q))):
+        if always(lambda q: int(max(q))):
             raise ExerciseIncomplete(
-                f"with epsilon = 0 and q_values {three}, {name} returned action 2: the highest value (2.0) turned "
-                "into an int, not the position of the highest value."
+                f"with epsilon = 0 and q_values {rows[2]}, {name} returned action 3: the highest value (3.0) "
+                "turned into an int, not the position of the highest value."
             )
-        if (greedy_two == 0).all() and (greedy_three == 2).all():
+        if always(lambda q: int(np.argmin(q))):
             raise ExerciseIncomplete(
                 f"with epsilon = 0 {name} always picked the action with the lowest value; exploiting takes "
                 "an action with the highest value."
@@ -464,9 +469,9 @@ def check_choose_action(choose_action: Callable[..., Any]) -> str:
                 f"{name} explores with probability 1 - epsilon: with epsilon = 0 it picked random actions, and "
                 "with epsilon = 1 none. Is the comparison with epsilon the wrong way round?"
             )
-        worse = int((greedy_two == 0).sum() + (greedy_three != 0).sum())
+        worse = sum(int((g != int(np.argmax(q))).sum()) for g, q in zip(greedy, rows, strict=True))
         raise ExerciseIncomplete(
-            f"with epsilon = 0 {name} picked a worse action {worse} times in {len(greedy_two) + len(greedy_three)}: "
+            f"with epsilon = 0 {name} picked a worse action {worse} times in {sum(len(g) for g in greedy)}: "
             "it never fully exploits. With probability 1 - epsilon it must take an action with the highest value."
         )
     if not explores:
@@ -489,7 +494,7 @@ def check_choose_action(choose_action: Callable[..., Any]) -> str:
             f"and {' / '.join(f'{s:.0%}' for s in shares)} out of 3: exploring means a uniformly random action, "
             "every action equally likely."
         )
-    mixed = draws(three, 0.3, 4, 4000)
+    mixed = draws(three, 0.3, 5, 4000)
     shares = [(mixed == a).mean() for a in (1, 2)]
     # Exploring picks each of the 3 actions with probability 1/3: each worse action 0.3 / 3 = 10%.
     if not all(0.07 < s < 0.13 for s in shares):
@@ -501,13 +506,13 @@ def check_choose_action(choose_action: Callable[..., Any]) -> str:
     # The same seed must give the same choices: the function must use the rng it is given, for the
     # decision to explore, the random action and the tie-break alike.
     for q in (two, [0.0, 0.0]):
-        if not np.array_equal(draws(q, 0.5, 5, 500), draws(q, 0.5, 5, 500)):
+        if not np.array_equal(draws(q, 0.5, 6, 500), draws(q, 0.5, 6, 500)):
             where = " on a tie" if q[0] == q[1] else ""
             raise ExerciseIncomplete(
                 f"{name} gave different actions for the same seed{where}: draw every random number from the rng "
                 "argument, not from np.random or random."
             )
-    ties = draws([0.0, 0.0], 0.0, 6, 500)
+    ties = draws([0.0, 0.0], 0.0, 7, 500)
     return (
         f"{name} explores with probability epsilon and exploits otherwise "
         f"(on a tie it picked action 0 {int((ties == 0).mean() * 100)}% of the time)."

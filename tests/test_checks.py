@@ -120,7 +120,7 @@ def test_debug_prints_are_reported_in_one_line(capsys):
 
     lines = passes(checks.check_choose_action, chatty, capsys, printed=True)
     count = int(lines[1].split(" printed ")[1].split(" line")[0].replace(",", ""))
-    assert count > 10_000 and "'q_values: [0. 1.]'" in lines[1]
+    assert count > 10_000 and "'q_values: [0.2 0.7]'" in lines[1]
 
 
 def test_debug_prints_are_reported_after_a_failure_too(capsys):
@@ -266,7 +266,9 @@ def test_choose_action_mistakes():
         "never picked action 0",
     )
     fails(checks.check_choose_action, lambda q, e, rng: int(rng.integers(len(q))), "never", "exploits")
-    fails(checks.check_choose_action, lambda q, e, rng: np.argmax(q) if rng.random() > e else 0.0, "Q-values")
+    fails(checks.check_choose_action, lambda q, e, rng: np.argmax(q) if rng.random() > e else 0.0, "as an int")
+    fails(checks.check_choose_action, lambda q, e, rng: float(np.argmax(q)), "as an int")
+    fails(checks.check_choose_action, lambda q, e, rng: rng.choice(q) if rng.random() < e else np.max(q), "Q-values")
     fails(
         checks.check_choose_action,
         lambda q, e, rng: int(np.random.randint(len(q))) if np.random.random() < e else int(np.argmax(q)),  # noqa: NPY002
