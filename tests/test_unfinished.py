@@ -3,8 +3,10 @@
 import linecache
 
 import nbformat
+import pytest
 from IPython.core.interactiveshell import InteractiveShell
 from nbclient import NotebookClient
+from nbclient.exceptions import CellExecutionError
 
 from helpers import _unfinished
 from helpers.checks import not_written_yet
@@ -107,3 +109,12 @@ def test_in_a_kernel_the_error_output_is_one_line_and_the_cell_still_fails():
         assert errors[i].ename == "NotImplementedError"
         assert errors[i].traceback == [f"✗ {not_written_yet('choose_action')}"]
     assert len(errors[5].traceback) > 1 and "Traceback" in "".join(errors[5].traceback)
+
+
+def test_in_a_kernel_run_all_still_stops_at_the_unfinished_exercise():
+    cells = ["import helpers", STUB, "choose_action([0, 1], 0.1, None)", "print('not reached')"]
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(c) for c in cells])
+    with pytest.raises(CellExecutionError):
+        NotebookClient(nb, timeout=60, kernel_name="python3").execute()
+    assert nb.cells[2].outputs[0].traceback == [f"✗ {not_written_yet('choose_action')}"]
+    assert nb.cells[3].outputs == []
