@@ -68,7 +68,11 @@ class ExerciseIncomplete(Exception):
 
 
 def not_written_yet(name: str) -> str:
-    """The one line shown for an exercise whose stub still raises ``NotImplementedError``."""
+    """The line shown for an exercise whose stub still raises ``NotImplementedError``.
+
+    Shown by its check and, in the cells after it, by the handler that importing ``helpers``
+    registers in IPython (``helpers._unfinished``), so that the student reads the same words.
+    """
     return (
         f"{name} is not written yet: replace `raise NotImplementedError()` with your code, "
         "run that cell, then run this one again."
@@ -100,6 +104,12 @@ def _exercise(name: str) -> Callable[[Callable[[Any], str]], Callable[[Any], Non
             except ExerciseIncomplete as exc:
                 note = _printed_note(name, printed.getvalue())
                 raise ExerciseIncomplete(f"{exc} {note}" if note else str(exc)) from None
+            except Exception as exc:
+                # An answer so unusual that the check itself could not read it: still one line.
+                raise ExerciseIncomplete(
+                    f"the check could not read what {name} returned ({type(exc).__name__}: {exc}); compare its "
+                    "return value with what the exercise asks for."
+                ) from None
             print(f"✓ {verdict}")
             note = _printed_note(name, printed.getvalue())
             if note:
@@ -698,21 +708,20 @@ def check_decay_epsilon(decay_epsilon: Callable[[float, float, float], float]) -
     for rule, message in slips:
         if matches(rule):
             raise ExerciseIncomplete(f"{name} {message}")
-    for (eps, decay, floor), got, want in zip(cases, results, expected, strict=True):
-        if _close(got, want):
-            continue
-        call = f"{name}({eps}, {decay}, {floor}) returned {got:.6g}"
-        if got.is_integer() and not want.is_integer():
-            raise ExerciseIncomplete(
-                f"{call}, rounded to a whole number; expected {want:.6g}. Epsilon is a probability between 0 and "
-                "1: keep it a float, unrounded."
-            )
-        if abs(got - want) < 0.006:
-            raise ExerciseIncomplete(f"{call}; expected {want:.6g}. Return the value unrounded.")
-        if got < floor - 1e-12:
-            raise ExerciseIncomplete(f"{call}, below the floor {floor}; the result must never be below the floor.")
-        raise ExerciseIncomplete(f"{call}; expected {want:.6g}.")
-    raise AssertionError("unreachable: a case differs")  # pragma: no cover
+    (eps, decay, floor), got, want = next(
+        (c, g, w) for c, g, w in zip(cases, results, expected, strict=True) if not _close(g, w)
+    )
+    call = f"{name}({eps}, {decay}, {floor}) returned {got:.6g}"
+    if got.is_integer() and not want.is_integer():
+        raise ExerciseIncomplete(
+            f"{call}, rounded to a whole number; expected {want:.6g}. Epsilon is a probability between 0 and "
+            "1: keep it a float, unrounded."
+        )
+    if abs(got - want) < 0.006:
+        raise ExerciseIncomplete(f"{call}; expected {want:.6g}. Return the value unrounded.")
+    if got < floor - 1e-12:
+        raise ExerciseIncomplete(f"{call}, below the floor {floor}; the result must never be below the floor.")
+    raise ExerciseIncomplete(f"{call}; expected {want:.6g}.")
 
 
 class _Corridor(gym.Env):
@@ -826,8 +835,9 @@ class _Guard(gym.Wrapper):
         late = [e for e in self.episodes if e.after]
         played = self.played()
         if late and len(played) < episodes:
+            times = "once" if len(played) == 1 else f"{len(played)} times"
             return (
-                f"{name} called env.reset {len(played)} time(s) for {episodes} episodes, so the episodes "
+                f"{name} called env.reset {times} for {episodes} episodes, so the episodes "
                 "after the first stepped on from where the last one ended. Each episode starts with its own reset."
             )
         if late:

@@ -514,7 +514,7 @@ def test_train_agent_names_a_loop_that_resets_once():
             returns.append(total)
         return returns
 
-    message = fails(checks.check_train_agent, resets_once, "env.reset 1 time(s) for 3 episodes", "own reset")
+    message = fails(checks.check_train_agent, resets_once, "env.reset once for 3 episodes", "own reset")
     assert "kept stepping" not in message
 
 
