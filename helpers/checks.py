@@ -62,6 +62,10 @@ _HELPERS_DIR = str(Path(__file__).resolve().parent)
 class ExerciseIncomplete(Exception):
     """An exercise is not finished yet. Jupyter shows the message only, without a traceback."""
 
+    def __init__(self, message: str) -> None:
+        # One line, even when the message shows the repr of a 2-D array the function returned.
+        super().__init__(" ".join(str(message).split()))
+
     def _render_traceback_(self) -> list[str]:
         # IPython calls this instead of printing a traceback (the same hook ipyparallel uses).
         return [f"✗ {self}"]

@@ -45,7 +45,7 @@ def fails(check, fn, *words):
     message = str(info.value)
     for w in words:
         assert w in message, message
-    assert "Traceback" not in message and "helpers" not in message, message
+    assert "Traceback" not in message and "helpers" not in message and "\n" not in message, message
     return message
 
 
@@ -82,6 +82,18 @@ def test_an_error_in_student_code_points_at_their_line():
         return values[10]
 
     fails(checks.check_expected_value, broken, "IndexError", "in your code, line", "values[10]")
+
+
+def test_a_message_is_one_line_whatever_was_returned():
+    fails(checks.check_decay_epsilon, lambda e, d, f: np.zeros((3, 3)), "as a number", "array([[0., 0., 0.], [0.")
+
+
+def test_an_answer_the_check_cannot_read_gets_one_line_too():
+    class Odd(float):
+        def __float__(self):
+            raise RuntimeError("no float for you")
+
+    fails(checks.check_expected_value, lambda v, p: Odd(1.0), "could not read", "RuntimeError")
 
 
 def test_passing_something_else_than_the_function_is_named():
