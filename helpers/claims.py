@@ -85,6 +85,8 @@ SHIPPED_SETTINGS: dict[str, dict[str, Any]] = {
         "BUDGET": 100_000,
         "EVAL_EVERY": 2_000,
         "SWEEP_SEEDS": range(20),
+        "source": SOURCE,
+        "tuned": TUNED,
     },
     "09_common_issues": {
         "source": SOURCE,
@@ -225,8 +227,10 @@ class NotebookSettings:
             "instead of stopping the notebook, if your change gives another result."
         )
 
-    def claim(self, holds: object, claim: str, measured: str = "", *, uses: str | None = None) -> bool:
-        """State a claim about a result that depends on the settings; return whether it holds.
+    def claim(self, holds: object, claim: str, measured: str = "", *, uses: str | None = None) -> None:
+        """State a claim about a result that depends on the settings.
+
+        It returns nothing, so that a claim on a cell's last line shows no ``True`` under the cell.
 
         Args:
             holds: Whether the claim is true for this run (a bool, or NumPy's).
@@ -245,7 +249,7 @@ class NotebookSettings:
         if not isinstance(holds, bool | np.bool_):
             raise TypeError(f"claim({claim!r}) needs True or False, got {holds!r} ({type(holds).__name__}).")
         if holds:
-            return True
+            return
         detail = f" ({measured})" if measured else ""
         if _strict_by_environment() or (self.as_shipped and uses is None):
             raise ClaimFailed(f"{claim}{detail}")
@@ -259,7 +263,6 @@ class NotebookSettings:
                 f"ⓘ With your {uses} this does not hold: {claim}{detail}. It holds with the course's solution; "
                 f"your {uses} passed its check, so look at what it does differently."
             )
-        return False
 
     def __repr__(self) -> str:
         state = "as shipped" if self.as_shipped else f"changed: {'; '.join(self.changes)}"

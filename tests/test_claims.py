@@ -21,7 +21,8 @@ def test_shipped_settings_are_strict(lenient, capsys):
     s = settings()
     assert s.as_shipped and s.strict
     assert capsys.readouterr().out.startswith("✓ The notebook's own settings")
-    assert s.claim(True, "anything") is True
+    s.claim(True, "anything")
+    assert capsys.readouterr().out == "", "a claim that holds prints nothing"
     with pytest.raises(ClaimFailed, match=r"the agent solves CartPole-v1 \(greedy mean 212.0, threshold 475\)"):
         s.claim(False, "the agent solves CartPole-v1", "greedy mean 212.0, threshold 475")
 
@@ -31,7 +32,7 @@ def test_changed_settings_print_one_plain_note_and_go_on(lenient, capsys):
     banner = capsys.readouterr().out
     assert "SEED = 3 (shipped: 0)" in banner and "config.episodes = 100 (shipped: 200)" in banner
     assert not s.as_shipped and not s.strict
-    assert s.claim(False, "the agent solves CartPole-v1", "greedy mean 212.0, threshold 475") is False
+    assert s.claim(False, "the agent solves CartPole-v1", "greedy mean 212.0, threshold 475") is None
     out = capsys.readouterr().out
     assert out.count("\n") == 1 and out.startswith("ⓘ With your settings this does not hold")
     assert "the agent solves CartPole-v1 (greedy mean 212.0, threshold 475)" in out
@@ -49,7 +50,7 @@ def test_a_run_under_test_is_never_lenient(monkeypatch):
 
 def test_a_claim_on_the_students_function_is_a_note_outside_tests(lenient, capsys):
     s = settings()
-    assert s.claim(False, "the returns climb", "21.0 then 20.0", uses="train_agent") is False
+    s.claim(False, "the returns climb", "21.0 then 20.0", uses="train_agent")
     out = capsys.readouterr().out.splitlines()[-1]
     assert out.startswith("ⓘ With your train_agent this does not hold: the returns climb (21.0 then 20.0)")
 

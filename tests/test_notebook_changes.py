@@ -210,6 +210,11 @@ CHANGES = [
     Change("08a_parameter_tuning", "another seed range", (("SEEDS = range(100)", "SEEDS = range(100, 200)"),)),
     Change("08a_parameter_tuning", "half the budget", (("BUDGET = 100_000", "BUDGET = 50_000"),)),
     Change("08a_parameter_tuning", "five sweep seeds", (("SWEEP_SEEDS = range(20)", "SWEEP_SEEDS = range(5)"),)),
+    Change(
+        "08a_parameter_tuning",
+        "tuned with a slower decay",
+        (('tuned = get_preset("tuned")', 'tuned = get_preset("tuned").replace(epsilon_decay=0.99)'),),
+    ),
     Change("08a_parameter_tuning", "a budget too small to solve", (("BUDGET = 100_000", "BUDGET = 1_000"),)),
     Change(
         "08a_parameter_tuning",
