@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import inspect
 import io
 import math
 import numbers
@@ -119,7 +120,9 @@ def _exercise(name: str) -> Callable[[Callable[[Any], str]], Callable[[Any], Non
             if note:
                 print(note)
 
+        # What help() shows: the student's function in, nothing out (the verdict is printed).
         check.__annotations__ = {**body.__annotations__, "return": "None"}
+        check.__signature__ = inspect.signature(body).replace(return_annotation="None")
         return check
 
     return decorate
