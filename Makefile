@@ -1,6 +1,7 @@
 # The course in two commands:
 #   make lab    set everything up (first time only) and open the course in JupyterLab
-#   make test   run every test: unit tests, notebook hygiene, and every notebook re-executed
+#   make test   run every test: unit tests, notebook hygiene, every notebook re-executed, and every
+#               change a notebook invites applied and run (on every core: pytest-xdist)
 #
 # Both use the virtual environment in .venv, created from requirements.txt when it is missing
 # or older than requirements.txt / pyproject.toml.
@@ -42,7 +43,7 @@ lab: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m ruff check helpers tests benchmarks notebooks
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n auto --dist loadscope
 
 lint: $(STAMP)
 	$(BIN)/python -m ruff check helpers tests benchmarks notebooks

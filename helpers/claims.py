@@ -260,8 +260,8 @@ class NotebookSettings:
             )
         else:
             print(
-                f"ⓘ With your {uses} this does not hold: {claim}{detail}. It holds with the course's solution; "
-                f"your {uses} passed its check, so look at what it does differently."
+                f"ⓘ With your {uses} this does not hold: {claim}{detail}. With the course's own {uses} it does; "
+                "look at what yours does differently (its check cell may say more)."
             )
 
     def __repr__(self) -> str:

@@ -37,6 +37,8 @@ class Change:
     cell: str = "what you may change"  # a text that picks the one cell the edits apply to
     append: str = ""  # a code cell added after the "Try it" heading (or at the end)
     changes_settings: bool = True
+    check_fails: bool = False  # an answer its check rejects: the check cell's one-line ✗ is expected there
+    notes: tuple[str, ...] = ()  # texts the notes must contain
 
     @property
     def id(self) -> str:
@@ -98,6 +100,23 @@ CHANGES = [
         append="explorer = TrainingExplorer(config, seed=SEED)\nexplorer.bins[2].value = 20\n"
         "explorer.train(background=False)\nprint(explorer.result.evaluation)",
         changes_settings=False,
+    ),
+    Change(
+        "04_training",
+        "a training loop that never explores, run past its check",
+        (
+            (
+                "            action = agent.choose_action(state)\n",
+                "            action = int(np.argmax(agent.q_table[state]))\n",
+            ),
+        ),
+        cell="def train_agent(env, agent, num_episodes, seed):",
+        changes_settings=False,
+        check_fails=True,
+        notes=(
+            "With your train_agent this does not hold: your loop's agent lasts far longer",
+            "With your train_agent this does not hold: your loop plays exactly the episodes helpers.train plays",
+        ),
     ),
     Change("04_training", "another seed", (("SEED = 0", "SEED = 3"),)),
     Change("04_training", "the source preset", (('config = get_preset("tuned")', 'config = get_preset("source")'),)),
@@ -367,7 +386,8 @@ def _run(change: Change, monkeypatch: pytest.MonkeyPatch) -> None:
     for index, cell in enumerate(nb.cells):
         for output in cell.get("outputs", []):
             text = _text(output)
-            if output.output_type == "error":
+            rejected = change.check_fails and output.get("ename") == "ExerciseIncomplete" and text.count("\n") == 0
+            if output.output_type == "error" and not rejected:
                 problems.append(f"cell {index} failed: {output.ename}: {output.evalue}\n{text[-1500:]}")
             elif output.output_type == "stream" and output.name == "stderr":
                 problems.append(f"cell {index} wrote to stderr: {text[:500]}")
@@ -380,6 +400,8 @@ def _run(change: Change, monkeypatch: pytest.MonkeyPatch) -> None:
     assert not problems, f"{change.notebook} with '{change.name}':\n" + "\n".join(problems)
     if change.changes_settings:
         assert any(note.startswith("ⓘ Your settings:") for note in notes), "the notebook did not see the change"
+    for text in change.notes:
+        assert any(text in note for note in notes), f"no note says {text!r}"
 
 
 def _cases(notebook: str) -> list:
