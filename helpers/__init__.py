@@ -31,7 +31,7 @@ from helpers.checks import (
     check_update_q_value,
     check_wilson_interval,
 )
-from helpers.claims import ClaimFailed, NotebookSettings
+from helpers.claims import ClaimFailed, NotebookSettings, SettingsError
 from helpers.config import PRESETS, QLearningConfig, get_preset
 from helpers.discretization import SOURCE_HIGH, SOURCE_LOW, Discretizer, create_bins, discretize_state
 from helpers.persistence import load_agent, load_agent_info, save_agent
@@ -102,6 +102,7 @@ __all__ = [
     "QTableExplorer",
     "RunResult",
     "SeedStatistics",
+    "SettingsError",
     "SourceDecay",
     "SweepResult",
     "TrainingExplorer",

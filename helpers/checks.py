@@ -496,6 +496,14 @@ def check_choose_action(choose_action: Callable[..., Any]) -> str:
             f"with epsilon = 1 {name} always picked the best action: it never explores. With probability "
             "epsilon it must take a random action."
         )
+    constant = len(set(explore_two.tolist())) == 1 and len(set(explore_three.tolist())) == 1
+    worst = (explore_two == int(np.argmin(two))).all() and (explore_three == int(np.argmin(three))).all()
+    if constant and not worst:  # the same action whatever the values: random numbers that never move on
+        raise ExerciseIncomplete(
+            f"with epsilon = 1 {name} picked the same action on every call: its random numbers repeat from one call "
+            "to the next. Draw them from the rng argument, which moves on with every draw (a generator made inside "
+            "the function starts over on each call)."
+        )
     counts = np.bincount(explore_three, minlength=3)
     if (counts == 0).any():
         missing = int(np.flatnonzero(counts == 0)[0])
@@ -711,6 +719,8 @@ def check_decay_epsilon(decay_epsilon: Callable[[float, float, float], float]) -
         ),
         (lambda e, d, f: max(f, e - d), "subtracted the decay: it is a factor that multiplies epsilon."),
         (lambda e, d, f: e * d + f, "added the floor: it is a lower bound, not an offset."),
+        (lambda e, d, f: max(f, e**d), "raised epsilon to the power decay: the decay is a factor that multiplies it."),
+        (lambda e, d, f: e**d, "raised epsilon to the power decay: the decay is a factor that multiplies it."),
     ]
     for rule, message in slips:
         if matches(rule):
@@ -719,7 +729,7 @@ def check_decay_epsilon(decay_epsilon: Callable[[float, float, float], float]) -
         (c, g, w) for c, g, w in zip(cases, results, expected, strict=True) if not _close(g, w)
     )
     call = f"{name}({eps}, {decay}, {floor}) returned {got:.6g}"
-    if got.is_integer() and not want.is_integer():
+    if all(g.is_integer() for g in results) and not want.is_integer():  # every answer a whole number: rounded
         raise ExerciseIncomplete(
             f"{call}, rounded to a whole number; expected {want:.6g}. Epsilon is a probability between 0 and "
             "1: keep it a float, unrounded."
@@ -922,6 +932,12 @@ def _train_mistake(name: str, env: _Guard, agent: _WatchedAgent, returns: list[f
         return (
             f"{name} reset every episode with the same seed ({given[-1]}): each episode replays the same start. "
             "Seed only the first reset; later resets continue the environment's random stream."
+        )
+    if len(given) > 1:  # distinct seeds on later resets: reproducible, but not the run train (and the exercise) makes
+        return (
+            f"{name} seeds every reset (seeds {given}). Seed only the first one: later resets continue the "
+            "environment's random stream, so the one seed still fixes the whole run, and your loop plays the same "
+            "episodes as the course's train."
         )
     steps = sum(e.steps for e in env.episodes)
     if not agent.chosen:

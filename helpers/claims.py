@@ -30,6 +30,8 @@ Taught in every notebook from 01 on; notebook 00 explains it to the student.
 from __future__ import annotations
 
 import dataclasses
+import math
+import numbers
 import os
 from collections.abc import Mapping
 from typing import Any
@@ -38,7 +40,7 @@ import numpy as np
 
 from helpers.config import PRESETS, SOURCE, TUNED, QLearningConfig
 
-__all__ = ["SHIPPED_SETTINGS", "STRICT_CLAIMS_VARIABLE", "ClaimFailed", "NotebookSettings"]
+__all__ = ["SHIPPED_SETTINGS", "STRICT_CLAIMS_VARIABLE", "ClaimFailed", "NotebookSettings", "SettingsError"]
 
 #: When this environment variable is set to 1 (the test suite sets it, so ``make test`` always
 #: does), every claim is strict, and a notebook whose settings differ from its shipped ones stops
@@ -110,6 +112,54 @@ SHIPPED_SETTINGS: dict[str, dict[str, Any]] = {
 
 class ClaimFailed(AssertionError):
     """A notebook's claim is false with the settings it ships with: the course is wrong somewhere."""
+
+
+class SettingsError(ValueError):
+    """A value of a settings block that the notebook cannot run with. Jupyter shows the message alone."""
+
+    def _render_traceback_(self) -> list[str]:
+        # IPython calls this instead of printing a traceback: the student's cell is not broken, one value is.
+        return [f"✗ {self}"]
+
+
+def _check_value(name: str, shipped: Any, value: Any) -> None:
+    """A plain error when ``value`` cannot stand where the notebook ships ``shipped``.
+
+    Seeds (names with SEED) are whole numbers >= 0, every other count a whole number >= 1,
+    probabilities (names with EPSILON) lie in [0, 1], other numbers are finite, a config is a
+    QLearningConfig, and a collection of seeds or counts holds at least one (each seed once).
+    """
+    seed = "SEED" in name
+    what = "a seed, a whole number >= 0" if seed else "a whole number >= 1"
+
+    def whole(v: Any) -> bool:
+        return isinstance(v, numbers.Integral) and not isinstance(v, bool) and v >= (0 if seed else 1)
+
+    if isinstance(shipped, QLearningConfig):
+        if not isinstance(value, QLearningConfig):
+            raise SettingsError(
+                f'{name} must be a QLearningConfig, e.g. get_preset("tuned").replace(episodes=100); got {value!r:.60}.'
+            )
+    elif isinstance(shipped, Mapping):
+        if not isinstance(value, Mapping) or not all(isinstance(v, QLearningConfig) for v in value.values()):
+            raise SettingsError(f"{name} must be a dict of named QLearningConfigs, like the one it ships with.")
+    elif isinstance(shipped, tuple | list | range):
+        items = list(value) if isinstance(value, tuple | list | range) else None
+        if not items or not all(whole(v) for v in items):
+            raise SettingsError(f"{name} must hold one or more values, each {what}; got {value!r:.60}.")
+        twice = sorted({v for v in items if items.count(v) > 1})
+        if seed and twice:
+            raise SettingsError(
+                f"{name} holds the seed {twice[0]} more than once: give each seed once (it is one run)."
+            )
+    elif isinstance(shipped, numbers.Integral):
+        if not whole(value):
+            raise SettingsError(f"{name} must be {what}; got {value!r:.60}.")
+    elif isinstance(shipped, numbers.Real):
+        if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
+            raise SettingsError(f"{name} must be a number; got {value!r:.60}.")
+        if "EPSILON" in name and not 0 <= value <= 1:
+            raise SettingsError(f"{name} is a probability, so it must lie between 0 and 1; got {value:g}.")
 
 
 def _strict_by_environment() -> bool:
@@ -198,6 +248,8 @@ class NotebookSettings:
                 + (f"unexpected {extra}" if extra else "")
                 + "."
             )
+        for name in shipped:
+            _check_value(name, shipped[name], values[name])
         self.notebook = notebook
         self.values = dict(values)
         self.shipped = dict(shipped)

@@ -75,8 +75,8 @@ def _policy_for(policy: QLearningAgent | Callable[[np.ndarray], int] | str, seed
         rng = np.random.default_rng(seed)
         n = int(env.action_space.n)
         return lambda obs: int(rng.integers(n))
-    # Ties broken as evaluate(..., seed=seed) breaks them in its first episode, so the recording
-    # replays that episode exactly, and the agent's own generator is left alone.
+    # Ties broken as evaluate breaks them in its episode with this seed, so the recording replays
+    # that evaluation episode exactly, and the agent's own generator is left alone.
     return _as_policy(policy, env, np.random.default_rng(seed))
 
 

@@ -337,10 +337,11 @@ def evaluate(
 ) -> EvaluationResult:
     """Play ``episodes`` greedy episodes and report the returns (notebook 05).
 
-    Episode ``i`` starts from ``env.reset(seed=seed + i)``, so any single episode can be
-    replayed (and watched) later. Nothing is learned, epsilon is left untouched, and an agent's
-    ties are broken with a generator of the evaluation's own, ``default_rng(seed)``, so the
-    agent's random stream is untouched too: evaluating halfway changes nothing in training.
+    Episode ``i`` starts from ``env.reset(seed=seed + i)`` and breaks an agent's ties with a
+    generator of its own, ``default_rng(seed + i)``, so any single episode is fixed by its seed
+    alone and can be replayed (and watched: ``record_episode(agent, seed=seed + i)``) later.
+    Nothing is learned, epsilon is left untouched, and the agent's own random stream is never
+    drawn from: evaluating halfway changes nothing in training.
 
     Args:
         env: A Gymnasium 1.x environment.
@@ -356,13 +357,13 @@ def evaluate(
     cap = math.inf if max_steps is None else check_int("max_steps", max_steps, minimum=1)
     progress = check_flag("progress", progress)
     _check_env(env, policy if isinstance(policy, QLearningAgent) else None)
-    act = _as_policy(policy, env, np.random.default_rng(seed))
     returns = np.zeros(episodes)
     lengths = np.zeros(episodes, dtype=np.int64)
     ended = np.zeros(episodes, dtype=bool)
     bar = _progress_bar(episodes, "evaluating", progress)
     start = time.perf_counter()
     for episode in range(episodes):
+        act = _as_policy(policy, env, np.random.default_rng(seed + episode))  # ties: fixed by the episode's seed
         obs, _ = env.reset(seed=seed + episode)
         total, steps, terminated = 0.0, 0, False
         while steps < cap:

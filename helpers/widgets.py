@@ -94,11 +94,26 @@ class TrainingExplorer:
         c = self.base
         style = {"description_width": "150px"}
         layout = w.Layout(width="420px")
+        # Each slider's range takes in the config's own value, so that Train with untouched controls trains the
+        # config itself (a value outside a fixed range would be moved to its end without a word).
         self.alpha = w.FloatSlider(
-            c.learning_rate, min=0.01, max=1.0, step=0.01, description="alpha (start)", style=style, layout=layout
+            c.learning_rate,
+            min=min(0.01, c.learning_rate),
+            max=1.0,
+            step=0.005 if c.learning_rate < 0.01 else 0.01,
+            description="alpha (start)",
+            style=style,
+            layout=layout,
         )
         self.gamma = w.FloatSlider(
-            c.gamma, min=0.5, max=1.0, step=0.005, description="gamma", readout_format=".3f", style=style, layout=layout
+            c.gamma,
+            min=min(0.5, c.gamma),
+            max=1.0,
+            step=0.005,
+            description="gamma",
+            readout_format=".3f",
+            style=style,
+            layout=layout,
         )
         self.schedule = w.Dropdown(
             options=["source", "exponential", "linear"],
@@ -109,8 +124,8 @@ class TrainingExplorer:
         )
         self.epsilon_decay = w.FloatSlider(
             c.epsilon_decay,
-            min=0.8,
-            max=0.999,
+            min=min(0.8, c.epsilon_decay),
+            max=max(0.999, c.epsilon_decay),
             step=0.001,
             readout_format=".3f",
             description="epsilon decay",
@@ -120,7 +135,7 @@ class TrainingExplorer:
         self.epsilon_min = w.FloatSlider(
             c.epsilon_min,
             min=0.0,
-            max=0.3,
+            max=max(0.3, c.epsilon_min),
             step=0.005,
             readout_format=".3f",
             description="epsilon floor",
@@ -128,11 +143,19 @@ class TrainingExplorer:
             layout=layout,
         )
         self.bins = [
-            w.IntSlider(n, min=1, max=20, description=f"bins: {label.split(' (')[0]}", style=style, layout=layout)
+            w.IntSlider(
+                n, min=1, max=max(20, n), description=f"bins: {label.split(' (')[0]}", style=style, layout=layout
+            )
             for n, label in zip(c.bins, STATE_LABELS, strict=True)
         ]
         self.episodes = w.IntSlider(
-            c.episodes, min=10, max=3000, step=10, description="episodes", style=style, layout=layout
+            c.episodes,
+            min=min(10, c.episodes),
+            max=max(3000, c.episodes),
+            step=10 if c.episodes % 10 == 0 else 1,
+            description="episodes",
+            style=style,
+            layout=layout,
         )
         self.seed = w.IntText(seed, description="seed", style=style, layout=layout)
         self.train_button = w.Button(description="Train", button_style="success", icon="play")

@@ -292,6 +292,13 @@ def test_choose_action_mistakes():
         lambda q, e, rng: int(rng.integers(len(q))) if rng.random() < e / 3 else int(np.argmax(q)),
         "uniformly",
     )
+    # A generator made inside the function starts over on every call: the same "random" action each time.
+    fails(
+        checks.check_choose_action,
+        lambda q, e, rng: epsilon_greedy(q, e, np.random.default_rng(0)),
+        "same action on every call",
+        "rng argument",
+    )
 
 
 def test_choose_action_names_the_random_range_and_the_comparison():
@@ -407,6 +414,7 @@ def test_decay_epsilon(capsys):
         (lambda e, d, f: max(f, e * (1 - d)), ("1 - decay",)),
         (lambda e, d, f: max(f, e - d), ("subtracted",)),
         (lambda e, d, f: round(max(f, e * d), 2), ("unrounded",)),
+        (lambda e, d, f: max(f, e**d), ("to the power decay",)),  # 1.0 ** 0.9 is 1: not a rounding
     ],
 )
 def test_decay_epsilon_names_each_slip(answer, words):
@@ -451,8 +459,17 @@ def train_reference(
 
 def test_train_agent(capsys):
     passes(checks.check_train_agent, train_reference, capsys)
-    # Distinct seeds for every episode still replay nothing.
-    passes(checks.check_train_agent, lambda *a: train_reference(*a, reset_seed=lambda s, e: s + e), capsys)
+
+
+def test_train_agent_seeds_only_the_first_reset():
+    # Distinct seeds for every episode replay nothing, but they are not the run the exercise asks for
+    # (nor helpers.train's, which notebook 04 compares the student's loop with).
+    fails(
+        checks.check_train_agent,
+        lambda *a: train_reference(*a, reset_seed=lambda s, e: s + e),
+        "seeds every reset",
+        "Seed only the first one",
+    )
 
 
 def test_train_agent_mistakes():

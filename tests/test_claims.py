@@ -1,8 +1,10 @@
 """Claims are strict with a notebook's own settings and print a note with a student's."""
 
+import re
+
 import pytest
 
-from helpers import PRESETS, ClaimFailed, NotebookSettings, get_preset
+from helpers import PRESETS, ClaimFailed, NotebookSettings, SettingsError, get_preset
 from helpers.claims import SHIPPED_SETTINGS, STRICT_CLAIMS_VARIABLE
 
 
@@ -102,3 +104,33 @@ def test_every_notebook_with_a_settings_block_is_recorded():
         assert len(blocks) == 1, f"{path.name}: exactly one 'what you may change' block"
         assert f'NotebookSettings("{path.stem}"' in blocks[0].source, f"{path.name}: the block records its values"
         assert path.stem in SHIPPED_SETTINGS
+
+
+@pytest.mark.parametrize(
+    ("notebook", "name", "value", "words"),
+    [
+        ("01_environment", "SEED", -1, "SEED must be a seed, a whole number >= 0; got -1"),
+        ("01_environment", "SEED", 1.5, "SEED must be a seed"),
+        ("01_environment", "N_EPISODES", 0, "N_EPISODES must be a whole number >= 1; got 0"),
+        ("01_environment", "LEAN_WEIGHT", float("nan"), "LEAN_WEIGHT must be a number"),
+        ("02_discretization", "N_GREEDY_EPISODES", 0, "N_GREEDY_EPISODES must be a whole number >= 1"),
+        ("05_evaluation", "EXPLORATION_EPSILON", 1.5, "probability, so it must lie between 0 and 1; got 1.5"),
+        ("05_evaluation", "FRAMES_TO_SHOW", -1, "FRAMES_TO_SHOW must be a whole number >= 1"),
+        ("05_evaluation", "config", "tuned", "config must be a QLearningConfig"),
+        ("06_visualizing", "WINDOW", 0, "WINDOW must be a whole number >= 1"),
+        ("06_visualizing", "SEEDS", (), "SEEDS must hold one or more values"),
+        ("06_visualizing", "SEEDS", (0, 0, 1), "SEEDS holds the seed 0 more than once"),
+        ("06_visualizing", "WINDOWS_TO_COMPARE", (5, -2), "WINDOWS_TO_COMPARE must hold one or more values"),
+        ("08a_parameter_tuning", "SEEDS", range(-1, 3), "each a seed"),
+        ("09_common_issues", "ABLATIONS", {"more bins": 20}, "ABLATIONS must be a dict of named QLearningConfigs"),
+    ],
+)
+def test_a_value_the_notebook_cannot_run_with_is_one_plain_line(lenient, notebook, name, value, words):
+    with pytest.raises(SettingsError, match=re.escape(words)) as info:
+        NotebookSettings(notebook, **(dict(SHIPPED_SETTINGS[notebook]) | {name: value}))
+    assert info.value._render_traceback_() == [f"✗ {info.value}"]  # Jupyter shows the message alone
+
+
+def test_every_shipped_value_passes_its_own_checks(lenient, capsys):
+    for notebook, values in SHIPPED_SETTINGS.items():
+        assert NotebookSettings(notebook, **values).as_shipped

@@ -144,6 +144,12 @@ CHANGES = [
     ),
     Change("05_evaluation", "the source preset", (('config = get_preset("tuned")', 'config = get_preset("source")'),)),
     Change("05_evaluation", "another seed", (("SEED = 0", "SEED = 8"),)),
+    # An agent trained for 5 episodes has many tied states: replays must break ties as the evaluation did.
+    Change(
+        "05_evaluation",
+        "five training episodes",
+        (('config = get_preset("tuned")', 'config = get_preset("tuned").replace(episodes=5)'),),
+    ),
     Change(
         "05_evaluation",
         "no exploration, one frame",
@@ -156,6 +162,16 @@ CHANGES = [
         (('config = get_preset("tuned")', 'config = get_preset("tuned").replace(epsilon_decay=0.99)'),),
     ),
     Change("06_visualizing", "a seed among SEEDS", (("SEED = 0", "SEED = 2"),)),
+    Change(
+        "06_visualizing",
+        "a run of 50 episodes",
+        (('config = get_preset("tuned")', 'config = get_preset("tuned").replace(episodes=50)'),),
+    ),
+    Change(
+        "06_visualizing",
+        "a run of one episode",
+        (('config = get_preset("tuned")', 'config = get_preset("tuned").replace(episodes=1)'),),
+    ),
     Change(
         "06_visualizing",
         "a seed outside SEEDS, one seed",
@@ -287,6 +303,11 @@ CHANGES = [
         (('tuned = get_preset("tuned")', 'tuned = get_preset("tuned").replace(epsilon_min=0.1)'),),
     ),
     Change("09_common_issues", "chunks of 15", (("CHUNK = 10", "CHUNK = 15"),)),
+    Change(
+        "09_common_issues",
+        "a source with no floor",
+        (('source = get_preset("source")', 'source = get_preset("source").replace(epsilon_min=0.0)'),),
+    ),
     Change("09_common_issues", "gap seeds from 20", (("GAP_SEEDS = range(20)", "GAP_SEEDS = range(20, 40)"),)),
     Change(
         "09_common_issues",

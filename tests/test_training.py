@@ -244,11 +244,20 @@ def test_evaluating_halfway_leaves_the_rest_of_training_unchanged():
     np.testing.assert_array_equal(checked.q_table, plain.q_table)
 
 
-def test_a_recorded_episode_replays_the_first_evaluation_episode():
+def test_every_evaluation_episode_replays_from_its_seed_alone():
     from helpers import record_episode
 
     agent = get_preset("tuned").make_agent(np.random.default_rng(0))
     train(make_env(), agent, episodes=5, seed=0)  # barely trained: ties everywhere
-    result = evaluate(make_env(), agent, episodes=1, seed=77)
-    episode = record_episode(agent, seed=77)
-    assert episode.steps == result.lengths[0]
+    result = evaluate(make_env(), agent, episodes=30, seed=77)
+    assert len(set(result.lengths.tolist())) > 3  # lengths vary, so a replay that differs would show
+    env = make_env()
+    for i in range(30):
+        episode = record_episode(agent, seed=77 + i)
+        assert episode.steps == result.lengths[i], i
+        # ... and by hand: the same reset seed, ties broken by default_rng of the same seed.
+        ties, (obs, _), steps, done = np.random.default_rng(77 + i), env.reset(seed=77 + i), 0, False
+        while not done:
+            obs, _, terminated, truncated, _ = env.step(agent.greedy_action(obs, ties))
+            steps, done = steps + 1, terminated or truncated
+        assert steps == result.lengths[i], i

@@ -129,3 +129,20 @@ def test_q_table_explorer_slices_the_table():
     assert explorer.image.value != first
     explorer.y.value = 2
     assert "two different state variables" in explorer.status.value
+
+
+def test_the_controls_start_at_the_configs_own_values_even_outside_their_usual_ranges():
+    from helpers import TrainingExplorer, get_preset
+
+    odd = get_preset("tuned").replace(
+        epsilon_decay=1.0,
+        gamma=0.3,
+        episodes=5005,
+        bins=(1, 1, 30, 8),
+        epsilon=0.6,
+        epsilon_min=0.5,
+        learning_rate=0.005,
+        learning_rate_min=0.005,
+    )
+    for config in (get_preset("tuned"), get_preset("source"), odd, get_preset("tuned").replace(episodes=5)):
+        assert TrainingExplorer(config).config_from_controls() == config  # Train, untouched, trains the config
