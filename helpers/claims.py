@@ -47,17 +47,7 @@ __all__ = ["SHIPPED_SETTINGS", "STRICT_CLAIMS_VARIABLE", "ClaimFailed", "Noteboo
 #: at once: a run under test can never be lenient by accident.
 STRICT_CLAIMS_VARIABLE = "HELPERS_STRICT_CLAIMS"
 
-_TUNED_SCHEDULES = {
-    name: getattr(TUNED, name)
-    for name in (
-        "learning_rate",
-        "learning_rate_decay",
-        "learning_rate_min",
-        "epsilon_schedule",
-        "epsilon_decay",
-        "epsilon_min",
-    )
-}
+# The bins the tuned preset puts over the live region: one of 09's ablation variants.
 _LIVE_BINS = {"bin_layout": "uniform", "bins": TUNED.bins, "low": TUNED.low, "high": TUNED.high}
 
 #: What each notebook's "what you may change" block holds as the course ships it.
