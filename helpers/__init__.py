@@ -20,6 +20,7 @@ from helpers._unfinished import register as _register_unfinished
 from helpers.agent import QLearningAgent
 from helpers.checks import (
     ExerciseIncomplete,
+    check_agent_class,
     check_choose_action,
     check_decay_epsilon,
     check_discretize_state,
@@ -34,7 +35,14 @@ from helpers.checks import (
 from helpers.claims import ClaimFailed, NotebookSettings, SettingsError
 from helpers.config import PRESETS, QLearningConfig, get_preset
 from helpers.discretization import SOURCE_HIGH, SOURCE_LOW, Discretizer, create_bins, discretize_state
-from helpers.persistence import load_agent, load_agent_info, save_agent
+from helpers.persistence import (
+    AGENT_CLASS_FILE,
+    load_agent,
+    load_agent_class,
+    load_agent_info,
+    save_agent,
+    save_agent_class,
+)
 from helpers.plotting import (
     OKABE_ITO,
     STATE_LABELS,
@@ -64,6 +72,7 @@ from helpers.training import (
     EvaluationResult,
     RunResult,
     TrainingResult,
+    check_agent,
     evaluate,
     make_env,
     run_experiment,
@@ -79,6 +88,7 @@ _register_unfinished()
 __version__ = "1.0.0"
 
 __all__ = [
+    "AGENT_CLASS_FILE",
     "EVALUATION_SEED_OFFSET",
     "METRICS",
     "OKABE_ITO",
@@ -109,6 +119,8 @@ __all__ = [
     "TrainingResult",
     "animate_episode",
     "bootstrap_interval",
+    "check_agent",
+    "check_agent_class",
     "check_choose_action",
     "check_decay_epsilon",
     "check_discretize_state",
@@ -127,6 +139,7 @@ __all__ = [
     "get_preset",
     "interquartile_mean",
     "load_agent",
+    "load_agent_class",
     "load_agent_info",
     "make_env",
     "make_vector_env",
@@ -141,6 +154,7 @@ __all__ = [
     "record_episode",
     "run_experiment",
     "save_agent",
+    "save_agent_class",
     "schedule_values",
     "seed_band",
     "seed_statistics",

@@ -41,10 +41,11 @@ from helpers.discretization import Discretizer, create_bins, discretize_state
 from helpers.plotting import moving_average
 from helpers.schedules import ExponentialDecay
 from helpers.statistics import wilson_interval
-from helpers.training import make_env
+from helpers.training import evaluate, make_env, train
 
 __all__ = [
     "ExerciseIncomplete",
+    "check_agent_class",
     "check_choose_action",
     "check_decay_epsilon",
     "check_discretize_state",
@@ -85,7 +86,7 @@ def not_written_yet(name: str) -> str:
 
 
 # ----------------------------------------------------------------------------- plumbing
-def _exercise(name: str) -> Callable[[Callable[[Any], str]], Callable[[Any], None]]:
+def _exercise(name: str, what: str = "function") -> Callable[[Callable[[Any], str]], Callable[[Any], None]]:
     """Turn a check's body into the check a notebook calls.
 
     The body receives the student's function and returns its ✓ line, or raises
@@ -98,9 +99,9 @@ def _exercise(name: str) -> Callable[[Callable[[Any], str]], Callable[[Any], Non
     def decorate(body: Callable[[Any], str]) -> Callable[[Any], None]:
         @functools.wraps(body)
         def check(fn: Any) -> None:
-            if not callable(fn):
+            if not callable(fn) or (what == "class" and not isinstance(fn, type)):
                 raise ExerciseIncomplete(
-                    f"pass the function itself to the check, as in {body.__name__}({name}), not {fn!r:.60}."
+                    f"pass the {what} itself to the check, as in {body.__name__}({name}), not {fn!r:.60}."
                 )
             printed = io.StringIO()
             try:
@@ -436,7 +437,11 @@ def check_choose_action(choose_action: Callable[..., Any]) -> str:
     probability epsilon a uniformly random action, any of ``len(q_values)``, otherwise an action
     with the highest value (any way of breaking ties is accepted).
     """
-    name = "choose_action"
+    return _choose_action_verdict("choose_action", choose_action, "the rng argument")
+
+
+def _choose_action_verdict(name: str, choose_action: Callable[..., Any], rng_words: str) -> str:
+    """The body of :func:`check_choose_action`; ``rng_words`` says where the random numbers must come from."""
 
     def draws(q: list[float], epsilon: float, seed: int, n: int) -> np.ndarray:
         q_values = np.array(q)
@@ -501,7 +506,7 @@ def check_choose_action(choose_action: Callable[..., Any]) -> str:
     if constant and not worst:  # the same action whatever the values: random numbers that never move on
         raise ExerciseIncomplete(
             f"with epsilon = 1 {name} picked the same action on every call: its random numbers repeat from one call "
-            "to the next. Draw them from the rng argument, which moves on with every draw (a generator made inside "
+            f"to the next. Draw them from {rng_words}, which moves on with every draw (a generator made inside "
             "the function starts over on each call)."
         )
     counts = np.bincount(explore_three, minlength=3)
@@ -534,8 +539,8 @@ def check_choose_action(choose_action: Callable[..., Any]) -> str:
         if not np.array_equal(draws(q, 0.5, 6, 500), draws(q, 0.5, 6, 500)):
             where = " on a tie" if q[0] == q[1] else ""
             raise ExerciseIncomplete(
-                f"{name} gave different actions for the same seed{where}: draw every random number from the rng "
-                "argument, not from np.random or random."
+                f"{name} gave different actions for the same seed{where}: draw every random number from "
+                f"{rng_words}, not from np.random or random."
             )
     ties = draws([0.0, 0.0], 0.0, 7, 500)
     return (
@@ -553,7 +558,11 @@ def check_update_q_value(update_q_value: Callable[..., Any]) -> str:
     The test table has four actions whose values all differ, with the updated action the best
     of neither row, so that a slip in which value is used shows.
     """
-    name = "update_q_value"
+    return _update_verdict("update_q_value", update_q_value, "the table it is given", "its alpha or gamma arguments")
+
+
+def _update_verdict(name: str, update_q_value: Callable[..., Any], table_words: str, parameter_words: str) -> str:
+    """The body of :func:`check_update_q_value`, with words for where the table and the parameters live."""
     state, action, next_state = (0, 1), 0, (2, 3)
     row = np.array([0.5, -0.2, 0.9, 0.1])  # Q(s, .): a = 0; the best action in s is 2
     next_row = np.array([0.3, 2.0, -0.4, -1.0])  # Q(s', .): max 2.0 at action 1, min -1.0
@@ -570,7 +579,7 @@ def check_update_q_value(update_q_value: Callable[..., Any]) -> str:
     cell = (*state, action)
     if not changed:
         raise ExerciseIncomplete(
-            f"{name} did not change q_table: it must update the table it is given, in place (assign into "
+            f"{name} did not change q_table: it must update {table_words}, in place (assign into "
             "q_table[...], not into a copy), and it returns nothing."
         )
     if changed != {cell}:
@@ -658,8 +667,7 @@ def check_update_q_value(update_q_value: Callable[..., Any]) -> str:
     _, q_g = run(terminated=False, alpha=0.5, gamma=0.0)
     if not _close(q_g[cell], 0.5 + 0.5 * (1.0 - 0.5)):
         raise ExerciseIncomplete(
-            f"{name} ignores its alpha or gamma arguments: with alpha=0.5, gamma=0 Q(s, a) should be 0.75, "
-            f"got {q_g[cell]:.4g}."
+            f"{name} ignores {parameter_words}: with alpha=0.5, gamma=0 Q(s, a) should be 0.75, got {q_g[cell]:.4g}."
         )
     return f"{name} is correct: 0.5 -> {expected:.4g} when the episode goes on, 0.55 when it terminated."
 
@@ -1030,6 +1038,160 @@ def check_train_agent(train_agent: Callable[..., Any]) -> str:
     return (
         f"{name} runs episodes on the Gymnasium 1.x API, explores with choose_action and bootstraps through "
         "time limits."
+    )
+
+
+#: What the agent class of notebook 04's exercise 3 must have, beyond what train needs.
+_CLASS_METHODS = ("choose_action", "update_q_value", "decay_epsilon", "decay_learning_rate")
+_CLASS_ATTRIBUTES = ("discretizer", "q_table", "rng", "alpha", "gamma", "epsilon")
+
+
+def _make(name: str, agent_class: type, config: Any, seed: int, n_actions: int) -> Any:
+    """``agent_class(config, rng, n_actions=...)``, with its exceptions turned into one plain line."""
+    call = f"{name}(config, rng, n_actions={n_actions})"
+    agent = _call(call, agent_class, config, np.random.default_rng(seed), n_actions=n_actions)
+    for method in _CLASS_METHODS:
+        if not callable(getattr(agent, method, None)):
+            uses = {
+                "choose_action": "choose_action(state), the epsilon-greedy action, at every step",
+                "update_q_value": "update_q_value(state, action, reward, next_state, terminated) after every step",
+                "decay_epsilon": "decay_epsilon() once after every episode",
+                "decay_learning_rate": "decay_learning_rate() once after every episode",
+            }[method]
+            raise ExerciseIncomplete(f"{name} has no method {method}: train calls {uses}.")
+    for attribute in _CLASS_ATTRIBUTES:
+        if not hasattr(agent, attribute):
+            raise ExerciseIncomplete(
+                f"{name} has no attribute self.{attribute}: set it in __init__ (see the exercise's list)."
+            )
+    table, shape = agent.q_table, config.make_discretizer().shape + (n_actions,)
+    if not isinstance(table, np.ndarray) or table.shape != shape:
+        got = table.shape if isinstance(table, np.ndarray) else type(table).__name__
+        raise ExerciseIncomplete(
+            f"{call} made a q_table of shape {got}; expected {shape}: one entry per bin of each state variable "
+            "(the discretizer's shape) and one per action."
+        )
+    if np.any(table != 0):
+        raise ExerciseIncomplete(f"{name}'s q_table starts with values other than zero; start from np.zeros(...).")
+    if getattr(agent.discretizer, "shape", None) != shape[:-1]:
+        raise ExerciseIncomplete(f"{name}'s self.discretizer is not the config's: use config.make_discretizer().")
+    for attribute, field in (("alpha", "learning_rate"), ("gamma", "gamma"), ("epsilon", "epsilon")):
+        value, want = getattr(agent, attribute), getattr(config, field)
+        if not _is_number(value) or not _close(float(value), want):
+            raise ExerciseIncomplete(
+                f"{name} starts with self.{attribute} = {value!r:.40}; expected config.{field}, {want}."
+            )
+    return agent
+
+
+def _decays(name: str, agent: Any, method: str, attribute: str, calls: int) -> list[float]:
+    values = []
+    for _ in range(calls):
+        _call(f"{name}.{method}", getattr(agent, method))
+        value = getattr(agent, attribute)
+        if not _is_number(_scalar(value)):
+            raise ExerciseIncomplete(f"after {name}.{method}() self.{attribute} is {value!r:.40}, not a number.")
+        values.append(float(_scalar(value)))
+    return values
+
+
+@_exercise("MyAgent", what="class")
+def check_agent_class(agent_class: type) -> str:
+    """Check the agent class of notebook 04's exercise 3: Q-learning built from the student's pieces.
+
+    ``agent_class(config, rng, n_actions=2)`` must make an agent with ``discretizer``
+    (``config.make_discretizer()``), ``q_table`` (zeros, the discretizer's shape plus one axis of
+    actions), ``rng``, ``alpha``, ``gamma`` and ``epsilon`` (from the config), and the methods
+    ``choose_action(state)`` (epsilon-greedy with ``self.rng``), ``update_q_value(state, action,
+    reward, next_state, terminated)`` (the Q-learning update, no bootstrap when terminated),
+    ``decay_epsilon()`` and ``decay_learning_rate()`` (the config's factor, never below its floor).
+    States are tuples of bin indices, as ``discretizer.indices(observation)`` returns them. Last,
+    the class must train with :func:`helpers.train` and evaluate with :func:`helpers.evaluate`.
+    """
+    name = agent_class.__name__
+    base = get_preset("tuned").replace(bins=(1, 1, 3, 4))
+
+    # Epsilon-greedy, through the notebook 03 check: any row of values, any epsilon, self.rng.
+    agents: dict[int, Any] = {}
+
+    def choose(q_values: np.ndarray, epsilon: float, rng: np.random.Generator) -> Any:
+        n = len(q_values)
+        if n not in agents:
+            agents[n] = _make(name, agent_class, base, 0, n)
+        agent = agents[n]
+        agent.q_table[0, 0, 1, 2] = q_values
+        agent.epsilon, agent.rng = epsilon, rng
+        return agent.choose_action((0, 0, 1, 2))
+
+    _choose_action_verdict(f"{name}.choose_action", choose, "self.rng")
+
+    # The update, through the notebook 03 check: its 2-variable states live in the first two variables.
+    table = base.replace(bins=(3, 4, 1, 1))
+
+    def update(
+        q: np.ndarray,
+        state: tuple,
+        action: int,
+        reward: float,
+        next_state: tuple,
+        terminated: bool,
+        alpha: float,
+        gamma: float,
+    ) -> Any:
+        agent = _make(name, agent_class, table, 0, q.shape[-1])
+        agent.q_table[:, :, 0, 0, :] = q
+        agent.alpha, agent.gamma = alpha, gamma
+        result = agent.update_q_value(state + (0, 0), action, reward, next_state + (0, 0), terminated)
+        q[...] = agent.q_table[:, :, 0, 0, :]
+        return result
+
+    _update_verdict(f"{name}.update_q_value", update, "self.q_table", "self.alpha or self.gamma")
+
+    # The decays: the config's factor and floor, each applied once per call.
+    for rates in ((0.5, 0.3), (0.9, 0.05)):
+        config = base.replace(
+            epsilon=1.0,
+            epsilon_decay=rates[0],
+            epsilon_min=rates[1],
+            learning_rate=1.0,
+            learning_rate_decay=rates[0],
+            learning_rate_min=rates[1],
+        )
+        for method, attribute, (decay, floor) in (
+            ("decay_epsilon", "epsilon", rates),
+            ("decay_learning_rate", "alpha", rates),
+        ):
+            agent = _make(name, agent_class, config, 0, 2)
+            got = _decays(name, agent, method, attribute, 40)
+            want = [max(floor, decay ** (k + 1)) for k in range(40)]
+            if all(_close(g, w) for g, w in zip(got, want, strict=True)):
+                continue
+            calls = (
+                f"with factor {decay} and floor {floor}, {method}() took self.{attribute} from 1.0 to {_fmt(got[:4])}"
+            )
+            if min(got) < floor - 1e-12:
+                raise ExerciseIncomplete(
+                    f"{name}: {calls}: below the floor. The floor must hold for the result: "
+                    "max(floor, value * decay), as in exercise 1."
+                )
+            if _close(got[0], 1.0):
+                raise ExerciseIncomplete(f"{name}: {calls}: it never decays. Assign the new value to self.{attribute}.")
+            raise ExerciseIncomplete(f"{name}: {calls}; expected {_fmt(want[:4])} (config's factor, then its floor).")
+
+    # Last, the class in the course's own trainer and evaluation, on CartPole.
+    env = make_env("CartPole-v1")
+    try:
+        agent = _make(name, agent_class, base, 1, 2)
+
+        result = _call(f"train(env, {name}(...))", train, env, agent, episodes=3, seed=0)
+        _call(f"evaluate(env, {name}(...))", evaluate, env, agent, episodes=2, seed=0)
+    finally:
+        env.close()
+    if not all(result.epsilons[k + 1] <= result.epsilons[k] for k in range(2)):
+        raise ExerciseIncomplete(f"{name}: epsilon rose between episodes when train ran it.")
+    return (
+        f"{name} explores with probability epsilon, updates without bootstrapping on a terminal state, decays "
+        "epsilon and alpha to their floors, and trains with helpers.train."
     )
 
 

@@ -16,11 +16,18 @@ table's shape, and says in plain words what is wrong.
 
 from __future__ import annotations
 
+import ast
 import hashlib
+import importlib.util
+import inspect
 import io
 import json
+import linecache
 import os
+import sys
 import tempfile
+import textwrap
+import types
 import zipfile
 from pathlib import Path
 from typing import Any
@@ -33,7 +40,16 @@ from helpers.config import QLearningConfig
 from helpers.discretization import Discretizer
 from helpers.schedules import ExponentialDecay, LinearDecay, Schedule, SourceDecay
 
-__all__ = ["FORMAT_KIND", "FORMAT_VERSION", "load_agent", "load_agent_info", "save_agent"]
+__all__ = [
+    "AGENT_CLASS_FILE",
+    "FORMAT_KIND",
+    "FORMAT_VERSION",
+    "load_agent",
+    "load_agent_class",
+    "load_agent_info",
+    "save_agent",
+    "save_agent_class",
+]
 
 FORMAT_KIND = "cartpole-course/q-learning-agent"
 FORMAT_VERSION = 1
@@ -274,3 +290,131 @@ def _read_description(json_path: Path) -> dict[str, Any]:
             "Save the agent again with this version of helpers."
         )
     return info
+
+
+# ----------------------------------------------------------------------------- your own class
+#: Where notebook 04 saves the agent class a student writes, beside the notebooks; 05 and 07 load it.
+AGENT_CLASS_FILE = "my_agent.py"
+_MARKERS = ("### BEGIN SOLUTION", "### END SOLUTION")
+
+
+def _cell_source(agent_class: type) -> tuple[str, ast.ClassDef]:
+    """The source of the cell (or file) that defined ``agent_class``, and the class's node in it."""
+    methods = [f for f in vars(agent_class).values() if inspect.isfunction(f)]
+    if not methods:
+        raise ValueError(f"{agent_class.__name__} has no methods of its own to save.")
+    source = "".join(linecache.getlines(methods[0].__code__.co_filename))
+    nodes = [
+        n
+        for n in (ast.parse(source).body if source else [])
+        if isinstance(n, ast.ClassDef) and n.name == agent_class.__name__
+    ]
+    if not nodes:
+        raise ValueError(
+            f"cannot find the source of {agent_class.__name__}: define the class in a notebook cell or a file, "
+            "run that cell, and save it again."
+        )
+    return source, nodes[-1]
+
+
+def _uses(node: ast.AST) -> list[str]:
+    """Names a piece of code reads from outside itself, in the order it first reads them.
+
+    A name that is a parameter or is assigned anywhere inside ``node`` counts as its own (a
+    method's ``config`` argument is not the notebook's ``config``).
+    """
+    own = {
+        a.arg for n in ast.walk(node) if isinstance(n, ast.arguments) for a in (*n.posonlyargs, *n.args, *n.kwonlyargs)
+    }
+    own |= {a.arg for n in ast.walk(node) if isinstance(n, ast.arguments) for a in (n.vararg, n.kwarg) if a}
+    own |= {n.id for n in ast.walk(node) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Store)}
+    seen: dict[str, None] = {}
+    for n in ast.walk(node):
+        if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Load) and n.id not in own:
+            seen.setdefault(n.id)
+    return list(seen)
+
+
+def save_agent_class(agent_class: type, path: str | os.PathLike[str] = AGENT_CLASS_FILE) -> Path:
+    """Write a class defined in a notebook to a Python file, so other notebooks can use it (notebook 04).
+
+    The file holds the class's source, the functions of the notebook it calls (with the
+    functions those call), the modules it uses (``np`` as ``import numpy as np``) and the plain
+    constants it reads. It is checked by running it before it replaces the old file, atomically.
+    :func:`load_agent_class` reads it back; notebooks 05 and 07 do, when their ``AGENT`` is ``"yours"``.
+
+    Returns:
+        The path written.
+    """
+    if not isinstance(agent_class, type):
+        raise TypeError(f"save_agent_class needs the class itself (MyAgent), got {agent_class!r:.60}.")
+    target = Path(path)
+    if target.suffix != ".py":
+        raise ValueError(f"the class is saved as Python source: give a file name ending in .py, not {target.name!r}.")
+    if not target.parent.is_dir():
+        raise FileNotFoundError(f"the folder {target.parent} does not exist; create it first.")
+    source, node = _cell_source(agent_class)
+    namespace = vars(sys.modules[agent_class.__module__])
+    imports: dict[str, str] = {}
+    constants: dict[str, str] = {}
+    functions: dict[str, str] = {}
+    pending = _uses(node)
+    while pending:
+        name = pending.pop(0)
+        if name in imports or name in constants or name in functions or name not in namespace:
+            continue  # already written, or a builtin (len, max, ...), or local to a method
+        value = namespace[name]
+        if isinstance(value, types.ModuleType):
+            imports[name] = f"import {value.__name__}" + (f" as {name}" if value.__name__ != name else "")
+        elif inspect.isfunction(value) and value.__module__ == agent_class.__module__:
+            text = textwrap.dedent(inspect.getsource(value))
+            functions[name] = text
+            pending += _uses(ast.parse(text))
+        elif getattr(value, "__module__", None) not in (None, agent_class.__module__) and hasattr(value, "__name__"):
+            imports[name] = f"from {value.__module__} import {value.__name__}" + (
+                f" as {name}" if value.__name__ != name else ""
+            )
+        elif isinstance(value, bool | int | float | str) or value is None:
+            constants[name] = f"{name} = {value!r}"
+        elif value is not agent_class:
+            raise ValueError(
+                f"{agent_class.__name__} uses {name}, a {type(value).__name__} of the notebook, which cannot be saved "
+                "with it: pass it in (to __init__, for example) or create it inside the class."
+            )
+    first = min([node.lineno] + [d.lineno for d in node.decorator_list])
+    class_source = "\n".join(source.splitlines()[first - 1 : node.end_lineno])
+    parts = [
+        f'"""{agent_class.__name__}, saved from a notebook by save_agent_class: edit it there, not here."""',
+        "\n".join(sorted(imports.values())),
+        *functions.values(),
+        "\n".join(constants.values()),
+        class_source,
+    ]
+    text = "\n\n\n".join(p.strip("\n") for p in parts if p.strip()) + "\n"
+    # nbgrader's markers around a solution mean nothing outside the notebook.
+    text = "".join(line for line in text.splitlines(keepends=True) if line.strip() not in _MARKERS)
+    try:
+        exec(compile(text, str(target), "exec"), {"__name__": "saved_agent_class"})  # the student's own code, run once
+    except Exception as exc:
+        raise ValueError(
+            f"the saved {agent_class.__name__} would not run on its own ({type(exc).__name__}: {exc})."
+        ) from None
+    _atomic_write(target, text.encode())
+    return target
+
+
+def load_agent_class(path: str | os.PathLike[str] = AGENT_CLASS_FILE, name: str = "MyAgent") -> type:
+    """The class ``name`` from a file written by :func:`save_agent_class` (notebooks 05 and 07)."""
+    target = Path(path)
+    if not target.is_file():
+        raise FileNotFoundError(
+            f"{target} does not exist yet: notebook 04 writes it in exercise 3, once your {name} passes its check. "
+            'Run that part of 04 first, or set AGENT = "course".'
+        )
+    spec = importlib.util.spec_from_file_location(f"saved_{target.stem}", target)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    cls = getattr(module, name, None)
+    if not isinstance(cls, type):
+        raise ValueError(f"{target} holds no class {name}; save it again from notebook 04.")
+    return cls

@@ -17,6 +17,7 @@ import numbers
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -26,11 +27,14 @@ from helpers.agent import QLearningAgent
 from helpers.config import QLearningConfig
 
 __all__ = [
+    "AGENT_ATTRIBUTES",
+    "AGENT_METHODS",
     "EVALUATION_SEED_OFFSET",
     "SOLVED_WINDOW",
     "EvaluationResult",
     "RunResult",
     "TrainingResult",
+    "check_agent",
     "evaluate",
     "make_env",
     "run_experiment",
@@ -71,7 +75,63 @@ def make_env(env_id: str = "CartPole-v1", render_mode: str | None = None) -> gym
         raise ValueError(f"cannot create the environment {env_id!r}: {exc}") from None
 
 
-def _check_env(env: object, agent: QLearningAgent | None = None) -> None:
+#: What :func:`train` calls on an agent that is not a :class:`QLearningAgent` (notebook 04's
+#: exercise 3: the agent class a student writes): method -> how it is called and why.
+AGENT_METHODS = {
+    "choose_action": "choose_action(state) -> int, the epsilon-greedy action, at every step",
+    "update_q_value": "update_q_value(state, action, reward, next_state, terminated), after every step",
+    "decay_epsilon": "decay_epsilon(), once after every episode",
+}
+#: What the trainer reads: attribute -> what it is.
+AGENT_ATTRIBUTES = {
+    "discretizer": "a Discretizer (config.make_discretizer()) that turns observations into states",
+    "q_table": "the Q-table, a NumPy array of shape discretizer.shape + (number of actions,)",
+    "epsilon": "the exploration rate in force, a number in [0, 1]",
+}
+
+
+def check_agent(agent: object) -> None:
+    """A plain error naming what an agent object lacks for :func:`train` (notebook 04).
+
+    Any object works as an agent if it has the methods of :data:`AGENT_METHODS` and the
+    attributes of :data:`AGENT_ATTRIBUTES`; ``decay_learning_rate()`` (called after every
+    episode) and ``alpha`` (recorded per episode) are used when the object has them.
+    A :class:`QLearningAgent` has all of them.
+    """
+    if isinstance(agent, QLearningAgent):
+        return
+    name = type(agent).__name__
+    if isinstance(agent, type):
+        raise TypeError(
+            f"agent is the class {agent.__name__} itself; pass an agent made from it, e.g. "
+            f"{agent.__name__}(config, np.random.default_rng(seed))."
+        )
+    for method, use in AGENT_METHODS.items():
+        if not callable(getattr(agent, method, None)):
+            raise TypeError(f"the agent ({name}) has no method {method}: train calls {use}.")
+    for attribute, meaning in AGENT_ATTRIBUTES.items():
+        if not hasattr(agent, attribute):
+            raise TypeError(f"the agent ({name}) has no attribute {attribute}: train needs {meaning}.")
+    table, discretizer = agent.q_table, agent.discretizer
+    if not hasattr(discretizer, "indices"):
+        raise TypeError(
+            f"the agent's discretizer is a {type(discretizer).__name__}; train needs a Discretizer "
+            "(config.make_discretizer()) to turn observations into states."
+        )
+    shape = getattr(discretizer, "shape", None)
+    if not isinstance(table, np.ndarray) or shape is None or table.shape[:-1] != tuple(shape):
+        got = table.shape if isinstance(table, np.ndarray) else type(table).__name__
+        raise ValueError(
+            f"the agent's q_table has shape {got}, but its discretizer makes states of shape {shape}: the "
+            f"table needs one row per state and one column per action, shape {shape} + (number of actions,)."
+        )
+
+
+def _action_count(agent: object) -> int:
+    return agent.action_size if isinstance(agent, QLearningAgent) else int(agent.q_table.shape[-1])
+
+
+def _check_env(env: object, agent: object | None = None) -> None:
     """A plain message when ``env`` is not a single Gymnasium environment that fits ``agent``."""
     if not (hasattr(env, "reset") and hasattr(env, "step")):
         raise TypeError(
@@ -83,13 +143,14 @@ def _check_env(env: object, agent: QLearningAgent | None = None) -> None:
     if agent is None:
         return
     n_actions = getattr(env.action_space, "n", None)
-    if n_actions is not None and int(n_actions) != agent.action_size:
+    if n_actions is not None and int(n_actions) != _action_count(agent):
         raise ValueError(
-            f"the environment has {int(n_actions)} actions but the agent's table has {agent.action_size}; "
+            f"the environment has {int(n_actions)} actions but the agent's table has {_action_count(agent)}; "
             "create the agent for this environment."
         )
     shape = getattr(env.observation_space, "shape", None)
-    if agent.discretizer is not None and shape is not None and shape != (agent.discretizer.n_variables,):
+    n_variables = getattr(agent.discretizer, "n_variables", None)
+    if n_variables is not None and shape is not None and shape != (n_variables,):
         raise ValueError(
             f"the environment's observations have shape {shape} but the agent's discretizer expects "
             f"({agent.discretizer.n_variables},); create the agent for this environment."
@@ -223,7 +284,7 @@ class EvaluationResult:
 
 def train(
     env: gym.Env,
-    agent: QLearningAgent,
+    agent: QLearningAgent | Any,
     *,
     episodes: int,
     seed: int,
@@ -239,7 +300,11 @@ def train(
 
     Args:
         env: A Gymnasium 1.x environment, e.g. ``make_env("CartPole-v1")``.
-        agent: The agent to train, with a ``discretizer``.
+        agent: The agent to train, with a ``discretizer``: a :class:`QLearningAgent`, or any object
+            with its methods ``choose_action``, ``update_q_value`` and ``decay_epsilon`` (and, if it
+            has them, ``decay_learning_rate`` and ``alpha``), such as the class notebook 04's
+            exercise 3 builds. Such an agent gets states as tuples of bin indices
+            (``agent.discretizer.indices(obs)``); :func:`check_agent` says what one lacks.
         episodes: Number of training episodes (>= 1).
         seed: Seed of the first ``env.reset``.
         max_steps: Optional cap on steps per episode, below the env's own time limit. Reaching
@@ -255,15 +320,22 @@ def train(
     seed = check_seed("seed", seed)
     cap = math.inf if max_steps is None else check_int("max_steps", max_steps, minimum=1)
     progress = check_flag("progress", progress)
-    if not isinstance(agent, QLearningAgent):
-        raise TypeError(f"agent must be a QLearningAgent, got {type(agent).__name__}.")
+    check_agent(agent)
     _check_env(env, agent)
     if agent.discretizer is None:
         raise ValueError(
             "the agent needs a discretizer to train: create it with discretizer=... or with config.make_agent(rng)."
         )
-    to_state = agent.discretizer.flat_index
-    choose = agent.choose_action
+    if isinstance(agent, QLearningAgent):
+        to_state = agent.discretizer.flat_index  # one row number: the course's agent's fast path
+        choose = agent.choose_action
+        decay_alpha = agent.decay_learning_rate
+    else:
+        to_state = agent.discretizer.indices  # a tuple of bin indices, as notebooks 02-04 use
+        choose = _checked_choice(agent, _action_count(agent))
+        decay_alpha = getattr(agent, "decay_learning_rate", None)
+        if not callable(decay_alpha):
+            decay_alpha = None
     update = agent.update_q_value
 
     returns = np.zeros(episodes)
@@ -277,7 +349,7 @@ def train(
     start = time.perf_counter()
     for episode in range(episodes):
         epsilons[episode] = agent.epsilon
-        alphas[episode] = agent.alpha
+        alphas[episode] = getattr(agent, "alpha", math.nan)
         obs, _ = env.reset(seed=seed if episode == 0 else None)
         state = to_state(obs)
         total, steps, terminated = 0.0, 0, False
@@ -294,7 +366,8 @@ def train(
                 break
         returns[episode], lengths[episode], ended[episode] = total, steps, bool(terminated)
         agent.decay_epsilon()
-        agent.decay_learning_rate()
+        if decay_alpha is not None:
+            decay_alpha()
         if bar is not None:
             bar.update(1)
             if episode % 10 == 9 or episode == episodes - 1:
@@ -345,8 +418,10 @@ def evaluate(
 
     Args:
         env: A Gymnasium 1.x environment.
-        policy: A trained agent (its :meth:`~helpers.QLearningAgent.greedy_action` is used) or
-            any function from an observation to an action.
+        policy: A trained agent (its :meth:`~helpers.QLearningAgent.greedy_action` is used; any
+            other object with a ``q_table`` and a ``discretizer``, such as notebook 04's own agent
+            class, plays an action of highest value in its table) or any function from an
+            observation to an action.
         episodes: Number of episodes; the solved criterion needs at least 100.
         seed: Seed of the first episode.
         max_steps: Optional cap on steps per episode (None: the env's own limit).
@@ -356,7 +431,7 @@ def evaluate(
     seed = check_seed("seed", seed)
     cap = math.inf if max_steps is None else check_int("max_steps", max_steps, minimum=1)
     progress = check_flag("progress", progress)
-    _check_env(env, policy if isinstance(policy, QLearningAgent) else None)
+    _check_env(env, policy if _is_agent(policy) else None)
     returns = np.zeros(episodes)
     lengths = np.zeros(episodes, dtype=np.int64)
     ended = np.zeros(episodes, dtype=bool)
@@ -381,6 +456,49 @@ def evaluate(
     return EvaluationResult(returns, lengths, ended, seed, _threshold(env), wall)
 
 
+def _checked_choice(agent: Any, n_actions: int) -> Callable[[tuple[int, ...]], int]:
+    """``agent.choose_action`` with a plain message when it returns something that is not an action."""
+    choose = agent.choose_action
+    name = type(agent).__name__
+
+    def checked(state: tuple[int, ...]) -> int:
+        action = choose(state)
+        if type(action) is not int:
+            if isinstance(action, bool) or not isinstance(action, numbers.Integral):
+                raise TypeError(
+                    f"{name}.choose_action must return one action as an int, but it returned {action!r:.60} "
+                    f"({type(action).__name__})."
+                )
+            action = int(action)
+        if not 0 <= action < n_actions:
+            raise ValueError(
+                f"{name}.choose_action returned action {action}, but actions go from 0 to {n_actions - 1}."
+            )
+        return action
+
+    return checked
+
+
+def _is_agent(policy: object) -> bool:
+    """A :class:`QLearningAgent`, or an object with a Q-table and a discretizer (notebook 04's class)."""
+    return isinstance(policy, QLearningAgent) or (
+        not callable(policy) and hasattr(policy, "q_table") and hasattr(policy, "discretizer")
+    )
+
+
+def _greedy_on_table(agent: Any, ties: np.random.Generator) -> Policy:
+    """The greedy policy of any agent with ``q_table`` and ``discretizer``: an action of highest value."""
+    check_agent(agent)
+
+    def act(obs: np.ndarray) -> int:
+        row = agent.q_table[agent.discretizer.indices(obs)].tolist()
+        best = max(row)
+        tied = [a for a, value in enumerate(row) if value == best]
+        return tied[0] if len(tied) == 1 else tied[int(ties.random() * len(tied))]
+
+    return act
+
+
 def _as_policy(policy: QLearningAgent | Policy, env: gym.Env, ties: np.random.Generator) -> Policy:
     """Wrap a policy so that a wrong return value gets a plain message, not a deep traceback.
 
@@ -388,6 +506,8 @@ def _as_policy(policy: QLearningAgent | Policy, env: gym.Env, ties: np.random.Ge
     """
     if isinstance(policy, QLearningAgent):
         return lambda obs: policy.greedy_action(obs, ties)
+    if _is_agent(policy):
+        return _greedy_on_table(policy, ties)
     if not callable(policy):
         raise TypeError(f"policy must be an agent or a function from observation to action, got {policy!r}.")
     n_actions = getattr(env.action_space, "n", None)
