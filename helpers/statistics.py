@@ -4,10 +4,14 @@ A single run's number says little: rerun with another seed and it changes. These
 summarise N runs so that two settings can be compared honestly:
 
 * :func:`wilson_interval` for a solve rate (k solved out of n). Unlike ``p +- 1.96 sqrt(p(1-p)/n)``
-  it stays inside [0, 1] and does not collapse to zero width at 0/n or n/n.
+  it stays inside [0, 1] and does not collapse to zero width at 0/n or n/n. Its width depends on
+  the rate: with 100 runs it is about +-10 points at 50/100 but a few points at 2/100 or 98/100.
 * :func:`interquartile_mean`, the mean of the middle 50% of the values: less thrown about by a
   few failed seeds than the mean, and using more of the data than the median.
-* :func:`bootstrap_interval`, a percentile bootstrap of any statistic (``scipy.stats.bootstrap``).
+* :func:`bootstrap_interval`, a percentile bootstrap interval (statistical resampling, not the TD
+  sense of "bootstrapping" in notebook 03) of a statistic such as the mean or the IQM
+  (``scipy.stats.bootstrap``). It is not for every statistic: it fails for the minimum and the
+  maximum, and with small samples it is too narrow (notebook 09b shows both).
 * :func:`seed_statistics`, all of it for a set of runs, as a :class:`SeedStatistics` that prints
   as a short table.
 """
@@ -77,10 +81,14 @@ def bootstrap_interval(
 ) -> tuple[float, float]:
     """Percentile bootstrap interval of ``statistic`` over ``values`` (notebook 08a).
 
-    Draw the values with replacement ``resamples`` times, compute the statistic on each draw,
-    and keep the middle ``confidence`` of the results. ``statistic`` must accept ``axis=``
-    (``np.mean``, ``np.median``, :func:`interquartile_mean` do). With fewer than 2 values there is
-    no interval (NaN, NaN); with all values equal it is that value.
+    The bootstrap here is statistical resampling (not the TD sense of notebook 03): draw the
+    values with replacement ``resamples`` times, compute the statistic on each draw, and keep the
+    middle ``confidence`` of the results. ``statistic`` must accept ``axis=`` (``np.mean``,
+    ``np.median``, :func:`interquartile_mean` do). The interval is trustworthy for smooth
+    statistics such as these over a fair number of values; for the minimum or the maximum, and
+    for a handful of values, it covers the truth far less often than ``confidence`` (notebook
+    09b). With fewer than 2 values there is no interval (NaN, NaN); with all values equal it is
+    that value.
     """
     data = np.asarray(values, dtype=np.float64).reshape(-1)
     seed = check_seed("seed", seed)
@@ -109,15 +117,25 @@ def bootstrap_interval(
 class SeedStatistics:
     """Solve rate, steps to solve and final returns over seeds, with 95% intervals (notebook 08a).
 
+    A run's steps to solve come from the first of its checkpoint evaluations (up to one every
+    ``eval_every`` training steps) that passed: the best of many tries, which favours the agent,
+    and a run that solves once and then forgets still counts as solved. The final evaluation,
+    after the whole budget, says what the agent kept: ``solved_at_end`` counts the runs whose
+    final greedy mean return is still at the solved threshold.
+
     Attributes:
         runs: Number of runs (seeds).
-        solved: How many solved within the budget.
+        solved: How many passed some evaluation (a checkpoint or the final one) within the budget.
         solve_rate_interval: Wilson 95% interval of the solve rate.
         steps_quartiles: 25th, 50th (median) and 75th percentiles of the steps to solve, with
             unsolved runs counted as never solving (inf): a quartile is inf when it falls on them.
-        final_mean: Mean final greedy return, and its bootstrap 95% interval.
+        final_mean: Mean final greedy return, and its bootstrap 95% interval (resampling).
         final_iqm: Interquartile mean of the final greedy return, and its bootstrap 95% interval.
         budget: Training steps each run had.
+        threshold: The solved threshold the final returns are held to; None when not given.
+        solved_at_end: How many runs have a final greedy mean return of at least ``threshold``
+            (None without a threshold).
+        solved_at_end_interval: Wilson 95% interval of that rate (None without a threshold).
     """
 
     runs: int
@@ -129,6 +147,9 @@ class SeedStatistics:
     final_iqm: float
     final_iqm_interval: tuple[float, float]
     budget: int
+    threshold: float | None = None
+    solved_at_end: int | None = None
+    solved_at_end_interval: tuple[float, float] | None = None
 
     @property
     def solve_rate(self) -> float:
@@ -140,6 +161,11 @@ class SeedStatistics:
         """Median steps to solve (inf when fewer than half solved)."""
         return self.steps_quartiles[1]
 
+    @property
+    def solve_rate_at_end(self) -> float:
+        """Fraction of runs at the solved threshold in the final evaluation (NaN without a threshold)."""
+        return math.nan if self.solved_at_end is None else self.solved_at_end / self.runs
+
     def __str__(self) -> str:
         def steps(v: float) -> str:
             return f"{v:,.0f}" if math.isfinite(v) else f"> {self.budget:,}"
@@ -147,8 +173,19 @@ class SeedStatistics:
         low, high = self.solve_rate_interval
         q1, q2, q3 = self.steps_quartiles
         rows = [
-            ("solved", f"{self.solved}/{self.runs}", f"{low:.1%} to {high:.1%} (Wilson)"),
+            ("solved at some evaluation", f"{self.solved}/{self.runs}", f"{low:.1%} to {high:.1%} (Wilson)"),
             ("steps to solve, median", steps(q2), f"quartiles {steps(q1)} to {steps(q3)}"),
+        ]
+        if self.solved_at_end is not None and self.solved_at_end_interval is not None:
+            end_low, end_high = self.solved_at_end_interval
+            rows.append(
+                (
+                    "solved at the final evaluation",
+                    f"{self.solved_at_end}/{self.runs}",
+                    f"{end_low:.1%} to {end_high:.1%} (Wilson)",
+                )
+            )
+        rows += [
             ("final greedy return, mean", f"{self.final_mean:.1f}", _interval(self.final_mean_interval)),
             ("final greedy return, IQM", f"{self.final_iqm:.1f}", _interval(self.final_iqm_interval)),
         ]
@@ -160,13 +197,23 @@ class SeedStatistics:
 
 def _interval(pair: tuple[float, float]) -> str:
     low, high = pair
-    return "n/a (one run)" if math.isnan(low) else f"{low:.1f} to {high:.1f} (bootstrap)"
+    return "n/a (one run)" if math.isnan(low) else f"{low:.1f} to {high:.1f} (bootstrap resampling)"
 
 
 def seed_statistics(
-    steps_to_solve: ArrayLike, final_returns: ArrayLike, *, budget: int, seed: int = 0
+    steps_to_solve: ArrayLike,
+    final_returns: ArrayLike,
+    *,
+    budget: int,
+    seed: int = 0,
+    threshold: float | None = None,
 ) -> SeedStatistics:
     """Summarise runs: ``steps_to_solve`` (NaN where unsolved) and the final greedy mean returns.
+
+    With ``threshold`` (the solved threshold, CartPole-v1: 475) it also counts the runs whose
+    final greedy mean return reaches it: steps to solve take the first checkpoint evaluation
+    that passed, the final evaluation what the agent kept. ``seed`` seeds the bootstrap
+    (resampling) intervals of the final returns.
 
     Taught in notebook 08a; :meth:`helpers.MultiSeedResult.statistics` calls it.
     """
@@ -177,7 +224,10 @@ def seed_statistics(
         raise ValueError(
             f"steps_to_solve and final_returns need one value per run, got {len(steps)} and {len(finals)}."
         )
+    if threshold is not None:
+        threshold = check_number("threshold", threshold, low=-math.inf, high=math.inf)
     solved = np.isfinite(steps)
+    at_end = None if threshold is None else int((finals >= threshold).sum())
     # Quartiles with unsolved runs placed above the budget: a quartile that lands on (or between
     # a solved run and) an unsolved one is reported as "more than the budget" (inf).
     beyond = float(budget) * 10
@@ -193,4 +243,7 @@ def seed_statistics(
         final_iqm=float(interquartile_mean(finals)),
         final_iqm_interval=bootstrap_interval(finals, interquartile_mean, seed=seed),
         budget=budget,
+        threshold=threshold,
+        solved_at_end=at_end,
+        solved_at_end_interval=None if at_end is None else wilson_interval(at_end, len(steps)),
     )

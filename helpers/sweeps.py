@@ -11,6 +11,14 @@ one vector environment, and summarises each cell with :func:`helpers.seed_statis
 A grid value is either a value of that :class:`~helpers.QLearningConfig` field, or, to change
 several fields together (an epsilon schedule and its rate), a dict of field changes under any
 name you choose: ``{"schedule": [{"epsilon_schedule": "linear", "epsilon_decay_episodes": 50}, ...]}``.
+
+Each cell reports two verdicts side by side: *solved*, from the first checkpoint evaluation (100
+greedy evaluation episodes, one every ``eval_every`` training steps) that passed, which is the best
+of many tries and favours the agent; and *solved at end*, from the final evaluation after the
+whole budget, which shows whether the agents kept what they learned.
+
+:func:`sweep_grids` trains several grids in one batch: a vector step moves every agent at once,
+so two grids together cost little more than the larger one alone.
 """
 
 from __future__ import annotations
@@ -29,7 +37,7 @@ from helpers.config import QLearningConfig
 from helpers.statistics import SeedStatistics, seed_statistics
 from helpers.vectorized import MultiSeedResult, _check_seeds, train_agents
 
-__all__ = ["METRICS", "SweepResult", "sweep"]
+__all__ = ["METRICS", "SweepResult", "sweep", "sweep_grids"]
 
 #: What a heatmap can show, with its label: each is a property of :class:`SeedStatistics`.
 METRICS = {
@@ -37,7 +45,11 @@ METRICS = {
     "median_steps": "median training steps to solve",
     "final_iqm": "IQM of the final greedy return",
     "final_mean": "mean final greedy return",
+    "solve_rate_at_end": "fraction of seeds solved at the final evaluation",
 }
+
+#: The metrics that are fractions of seeds: shown as percentages on a 0-1 scale.
+_RATES = ("solve_rate", "solve_rate_at_end")
 
 
 @dataclass(frozen=True)
@@ -49,7 +61,9 @@ class SweepResult:
         cells: The choice of each cell, ``{name: value}``, in grid order (last name fastest).
         configs: The config of each cell.
         statistics: The :class:`SeedStatistics` of each cell.
-        run: The whole batch; agents ``i * seeds .. (i + 1) * seeds - 1`` belong to cell ``i``.
+        run: The agents of this grid; agents ``i * seeds .. (i + 1) * seeds - 1`` belong to cell ``i``.
+        batch_agents: How many agents were trained together in the batch (more than ``run``
+            holds when :func:`sweep_grids` trained other grids with this one); 0 means ``run``'s.
     """
 
     grid: dict[str, list[Any]]
@@ -57,6 +71,7 @@ class SweepResult:
     configs: tuple[QLearningConfig, ...]
     statistics: tuple[SeedStatistics, ...]
     run: MultiSeedResult
+    batch_agents: int = 0
 
     @property
     def seeds_per_cell(self) -> int:
@@ -64,7 +79,7 @@ class SweepResult:
         return self.run.n_agents // len(self.cells)
 
     def metric(self, name: str) -> np.ndarray:
-        """One number per cell: ``"solve_rate"``, ``"median_steps"``, ``"final_iqm"`` or ``"final_mean"``."""
+        """One number per cell: one of :data:`METRICS` (``"solve_rate"``, ``"solve_rate_at_end"``, ...)."""
         if name not in METRICS:
             raise ValueError(f"unknown metric {name!r}; choose one of {', '.join(METRICS)}.")
         return np.array([getattr(s, name) for s in self.statistics], dtype=np.float64)
@@ -77,9 +92,14 @@ class SweepResult:
         return self.cells[order[0]]
 
     def table(self) -> str:
-        """One row per cell: its settings, seeds solved (with the Wilson interval), steps, IQM."""
+        """One row per cell: its settings, seeds solved (with the Wilson interval), median steps to
+        solve, and beside them the final evaluation: seeds solved at the end, final mean and IQM.
+
+        "solved" and "median steps" take each seed's first passing evaluation (the best of many
+        tries); "solved at end" counts the seeds still at the solved threshold after the budget.
+        """
         names = list(self.grid)
-        header = [*names, "solved", "95% interval", "median steps", "final IQM"]
+        header = [*names, "solved", "95% interval", "median steps", "solved at end", "final mean", "final IQM"]
         rows = []
         budget = int(self.run.training_steps.max())
         for cell, s in zip(self.cells, self.statistics, strict=True):
@@ -91,6 +111,8 @@ class SweepResult:
                     f"{s.solved}/{s.runs}",
                     f"{low:.0%}-{high:.0%}",
                     steps,
+                    "-" if s.solved_at_end is None else f"{s.solved_at_end}/{s.runs}",
+                    f"{s.final_mean:.1f}",
                     f"{s.final_iqm:.1f}",
                 ]
             )
@@ -102,9 +124,61 @@ class SweepResult:
         run = self.run
         head = (
             f"{len(self.cells)} settings x {self.seeds_per_cell} seeds, {int(run.training_steps.max()):,} training "
-            f"steps each, {run.wall_time_s:.1f} s"
+            f"steps each, "
         )
+        if self.batch_agents > run.n_agents:
+            head += f"trained in one batch of {self.batch_agents} agents with other grids, {run.wall_time_s:.1f} s"
+        else:
+            head += f"{run.wall_time_s:.1f} s"
         return f"{head}\n{self.table()}"
+
+    def plot_solve_rates(self, x: str | None = None, *, title: str | None = None) -> Figure:
+        """Both solve rates against one setting, with their 95% Wilson intervals.
+
+        One line for the seeds that passed some evaluation (the first passing of many) and one
+        for the seeds solved at the final evaluation; the gap between them is agents that solved
+        once and did not keep it. The sweep must vary only ``x`` (default: its one setting).
+        """
+        names = list(self.grid)
+        x = names[0] if x is None and len(names) == 1 else x
+        if x not in self.grid:
+            raise ValueError(f"{x!r} is not a setting of this sweep; its settings are {', '.join(names)}.")
+        if len(names) > 1:
+            raise ValueError(
+                f"plot_solve_rates draws a sweep of one setting, but this one varies {', '.join(names)}; "
+                "use plot_heatmap for two."
+            )
+        fig = Figure(figsize=(7.5, 3.8), layout="constrained")
+        ax = fig.subplots()
+        positions = np.arange(len(self.cells))
+        styles = (("solve_rate", "o-", "#0072B2"), ("solve_rate_at_end", "s--", "#D55E00"))
+        for k, (metric, style, colour) in enumerate(styles):
+            rates = self.metric(metric)
+            if metric == "solve_rate":
+                intervals = [s.solve_rate_interval for s in self.statistics]
+                label = "solved at some evaluation"
+            else:
+                intervals = [s.solved_at_end_interval or (np.nan, np.nan) for s in self.statistics]
+                label = "solved at the final evaluation"
+            low, high = np.array(intervals, dtype=float).T
+            shift = (k - 0.5) * 0.08  # side by side, so the error bars do not hide each other
+            ax.errorbar(
+                positions + shift,
+                rates,
+                yerr=[rates - low, high - rates],
+                fmt=style,
+                color=colour,
+                capsize=3,
+                label=f"{label} (95% Wilson)",
+            )
+        ax.set_xticks(positions, [_label(cell[x]) for cell in self.cells])
+        ax.set_xlabel(x)
+        ax.set_ylim(-0.03, 1.03)
+        ax.set_ylabel("fraction of seeds")
+        ax.legend(loc="lower right")
+        ax.grid(alpha=0.3)
+        ax.set_title(title or f"Seeds solved, {self.seeds_per_cell} per value of {x}")
+        return fig
 
     def plot_heatmap(self, x: str, y: str, metric: str = "solve_rate", *, title: str | None = None) -> Figure:
         """The metric over two settings of the grid; one panel per value of the other settings.
@@ -127,7 +201,7 @@ class SweepResult:
         axes = fig.subplots(1, len(panels), squeeze=False)[0]
         # cividis: a sequential colour map that reads the same under colour blindness.
         finite = values[np.isfinite(values)]
-        if metric == "solve_rate" or len(finite) == 0:
+        if metric in _RATES or len(finite) == 0:
             low, high = 0.0, 1.0
         else:
             low, high = float(finite.min()), float(finite.max())
@@ -176,7 +250,7 @@ def _label(value: Any) -> str:
 def _cell_text(value: float, metric: str) -> str:
     if not np.isfinite(value):
         return "never" if metric == "median_steps" else "-"
-    if metric == "solve_rate":
+    if metric in _RATES:
         return f"{value:.0%}"
     if metric == "median_steps":
         return f"{value / 1000:.1f}k"
@@ -202,11 +276,83 @@ def sweep(
         seeds: The seeds of each cell; 20 or more give a usable interval.
         training_steps: Training budget per agent.
         eval_every: Evaluate unsolved agents every this many steps.
-        eval_episodes: Greedy episodes per evaluation.
+        eval_episodes: Greedy evaluation episodes per evaluation (the solved criterion needs 100).
         progress: Show a progress bar.
+
+    Returns:
+        A :class:`SweepResult`; ``print`` it for the table, which reports beside each cell's solve
+        rate and steps to solve (the first passing evaluation) its final evaluation.
+    """
+    return sweep_grids(
+        base,
+        [grid],
+        seeds,
+        training_steps=training_steps,
+        eval_every=eval_every,
+        eval_episodes=eval_episodes,
+        progress=progress,
+    )[0]
+
+
+def sweep_grids(
+    base: QLearningConfig,
+    grids: Sequence[Mapping[str, Sequence[Any]]],
+    seeds: Sequence[int],
+    *,
+    training_steps: int = 100_000,
+    eval_every: int = 2_000,
+    eval_episodes: int = 100,
+    progress: bool = False,
+) -> tuple[SweepResult, ...]:
+    """Several sweeps of ``base`` on the same seeds, trained in one batch (notebook 08a).
+
+    Each grid is swept as :func:`sweep` sweeps it, and all cells of all grids train side by side
+    on one vector environment: one vector step moves every agent, so the batch takes little more
+    time than its largest grid alone. Returns one :class:`SweepResult` per grid, in order. The
+    starting states come from the batch's one generator, so a seed's run in a batch of grids
+    differs from its run in a sweep alone, as another sample of the same distribution.
+
+    Args: as :func:`sweep`, with ``grids`` a list of grids.
     """
     if not isinstance(base, QLearningConfig):
         raise TypeError(f"base must be a QLearningConfig (e.g. get_preset('tuned')), got {type(base).__name__}.")
+    if isinstance(grids, Mapping) or not isinstance(grids, Sequence) or len(grids) == 0:
+        raise TypeError("grids must be a list of one or more grids, e.g. [{'learning_rate': [0.1, 0.5]}].")
+    parsed = [_cells_of(base, grid) for grid in grids]
+    seeds = _check_seeds(seeds)
+    configs = [c for _, cells, cell_configs in parsed for c in cell_configs]
+    run = train_agents(
+        [c for c in configs for _ in seeds],
+        seeds * len(configs),
+        training_steps=training_steps,
+        eval_every=eval_every,
+        eval_episodes=eval_episodes,
+        progress=progress,
+    )
+    n = len(seeds)
+    results, first = [], 0
+    for choices, cells, cell_configs in parsed:
+        agents = np.arange(first * n, (first + len(cell_configs)) * n)
+        part = run.select(agents) if len(parsed) > 1 else run
+        budget = int(part.training_steps.max())
+        statistics = tuple(
+            seed_statistics(
+                part.steps_to_solve[i * n : (i + 1) * n],
+                part.final_mean_returns[i * n : (i + 1) * n],
+                budget=budget,
+                threshold=part.threshold,
+            )
+            for i in range(len(cell_configs))
+        )
+        results.append(SweepResult(choices, tuple(cells), tuple(cell_configs), statistics, part, run.n_agents))
+        first += len(cell_configs)
+    return tuple(results)
+
+
+def _cells_of(
+    base: QLearningConfig, grid: Mapping[str, Sequence[Any]]
+) -> tuple[dict[str, list[Any]], list[dict[str, Any]], list[QLearningConfig]]:
+    """The checked grid, its cells (every combination, last name fastest) and their configs."""
     if not isinstance(grid, Mapping):
         raise TypeError(f"grid must be a dict such as {{'learning_rate': [0.1, 0.5]}}, got {type(grid).__name__}.")
     if len(grid) == 0:
@@ -227,7 +373,6 @@ def sweep(
                 "dicts of settings to change together under a name of your choice."
             )
         choices[name] = values
-    seeds = _check_seeds(seeds)
     cells, configs = [], []
     for combination in itertools.product(*choices.values()):
         cell = dict(zip(choices, combination, strict=True))
@@ -239,20 +384,4 @@ def sweep(
         except (TypeError, ValueError) as exc:
             raise ValueError(f"the grid cell {_label(cell)} is not a valid setting: {exc}") from None
         cells.append(cell)
-    run = train_agents(
-        [c for c in configs for _ in seeds],
-        seeds * len(configs),
-        training_steps=training_steps,
-        eval_every=eval_every,
-        eval_episodes=eval_episodes,
-        progress=progress,
-    )
-    n = len(seeds)
-    budget = int(run.training_steps.max())
-    statistics = tuple(
-        seed_statistics(
-            run.steps_to_solve[i * n : (i + 1) * n], run.final_mean_returns[i * n : (i + 1) * n], budget=budget
-        )
-        for i in range(len(configs))
-    )
-    return SweepResult(choices, tuple(cells), tuple(configs), statistics, run)
+    return choices, cells, configs

@@ -18,13 +18,18 @@ Three things differ from a single environment:
   starting states come from the vector environment's one generator, reset once with
   ``seed=seeds[0]``: a run is fixed by its list of seeds.
 * **Steps to solve.** Every ``eval_every`` steps each agent not yet solved plays 100 greedy
-  episodes on seeds disjoint from training. It is solved at the first evaluation where the mean
-  return is at least the threshold (CartPole-v1: 475), and its training steps at that moment are
-  its *steps to solve*. Evaluation steps are counted apart, never as training.
+  evaluation episodes on seeds disjoint from training. It is solved at the first evaluation where
+  the mean return is at least the solved threshold (CartPole-v1: 475), and its training steps at
+  that moment are its *steps to solve*. That is the best of up to ``training_steps / eval_every``
+  tries (about 50 with the defaults), which favours the agent: one that passes once and then
+  forgets still counts as solved. So the final evaluation, after the whole budget, is reported
+  beside it (``solved_at_end``, and a row of the printed summary). Evaluation steps are counted
+  apart, never as training.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import numbers
 import time
@@ -170,12 +175,14 @@ class MultiSeedResult:
         configs: The settings of each agent.
         seeds: Each agent's seed.
         q_tables: Each agent's Q-table at the end of training, shaped ``bins + (2,)``.
-        steps_to_solve: Training steps at the first evaluation that solved, NaN if none did.
+        steps_to_solve: Training steps at the first evaluation that solved, NaN if none did (the
+            first passing of many evaluations; see :attr:`solved_at_end` for the final one).
         training_steps: Training steps each agent took (the budget).
-        final_returns: The final greedy evaluation, shape ``(N, eval_episodes)``.
+        final_returns: The final greedy evaluation after the whole budget, shape ``(N, eval_episodes)``.
         episode_returns: Training return of each episode, one array per agent.
         episode_end_steps: The agent's training step at which each of those episodes ended.
-        evaluations: How many times the agents were evaluated during training.
+        evaluations: How many times the agents were evaluated during training (for the agents of
+            a :meth:`select`, those of the whole batch, as are the evaluation steps and times).
         evaluation_steps: Environment steps spent on evaluation (not counted as training).
         eval_every: Training steps between evaluations.
         threshold: The solved threshold (CartPole-v1: 475).
@@ -214,15 +221,55 @@ class MultiSeedResult:
         return self.final_returns.mean(axis=1)
 
     @property
+    def solved_at_end(self) -> np.ndarray:
+        """True for each agent whose final greedy mean return reaches the solved threshold.
+
+        :attr:`solved` takes the first of many evaluations that passed, so an agent that solves
+        once and then forgets counts there; here only what the agent kept at the end counts.
+        """
+        return self.final_mean_returns >= self.threshold
+
+    @property
     def steps_per_second(self) -> float:
         """Training throughput: agent-steps per second of training time (evaluations left out)."""
         training = self.wall_time_s - self.evaluation_time_s
         return float(self.training_steps.sum()) / training if training > 0 else math.inf
 
     def statistics(self, *, seed: int = 0) -> SeedStatistics:
-        """Solve rate, steps to solve and final returns with 95% intervals (bootstrap seeded by ``seed``)."""
+        """Solve rate, steps to solve, the solve rate at the final evaluation and final returns, with
+        95% intervals (Wilson; bootstrap resampling seeded by ``seed``)."""
         return seed_statistics(
-            self.steps_to_solve, self.final_mean_returns, budget=int(self.training_steps.max()), seed=seed
+            self.steps_to_solve,
+            self.final_mean_returns,
+            budget=int(self.training_steps.max()),
+            seed=seed,
+            threshold=self.threshold,
+        )
+
+    def select(self, agents: Sequence[int] | np.ndarray) -> MultiSeedResult:
+        """The result of some of the agents only (e.g. one grid of a batch of sweeps), in the given order.
+
+        The batch-wide figures (``evaluations``, ``evaluation_steps``, ``wall_time_s``,
+        ``evaluation_time_s``) stay those of the whole batch the agents were trained in.
+        """
+        index = np.asarray(agents)
+        if index.ndim != 1 or len(index) == 0 or not np.issubdtype(index.dtype, np.integer):
+            raise TypeError(f"agents must be a non-empty list of agent numbers, got {agents!r:.60}.")
+        if index.min() < 0 or index.max() >= self.n_agents:
+            raise ValueError(
+                f"there are {self.n_agents} agents, numbered 0 to {self.n_agents - 1}; got {agents!r:.60}."
+            )
+        picked = [int(i) for i in index]
+        return dataclasses.replace(
+            self,
+            configs=tuple(self.configs[i] for i in picked),
+            seeds=tuple(self.seeds[i] for i in picked),
+            q_tables=tuple(self.q_tables[i] for i in picked),
+            steps_to_solve=self.steps_to_solve[index].copy(),
+            training_steps=self.training_steps[index].copy(),
+            final_returns=self.final_returns[index].copy(),
+            episode_returns=tuple(self.episode_returns[i] for i in picked),
+            episode_end_steps=tuple(self.episode_end_steps[i] for i in picked),
         )
 
     def agent(self, i: int) -> QLearningAgent:
@@ -284,11 +331,13 @@ def train_agents(
         training_steps: Training steps per agent (autoreset steps not counted).
         eval_every: Evaluate the agents not yet solved every this many vector steps, so at most
             this many of each agent's own training steps apart; None evaluates only at the end.
-        eval_episodes: Greedy episodes per evaluation; the solved criterion needs 100.
+        eval_episodes: Greedy evaluation episodes per evaluation; the solved criterion needs 100.
         progress: Show a progress bar over training steps.
 
     Returns:
-        A :class:`MultiSeedResult`; ``print`` it for the table.
+        A :class:`MultiSeedResult`; ``print`` it for the table: the solve rate and steps to solve
+        (the first of the evaluations that passed: the best of many tries), and beside them the
+        solve rate at the final evaluation and the final greedy returns (what the agents kept).
     """
     seeds = _check_seeds(seeds)
     n = len(seeds)

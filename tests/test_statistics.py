@@ -86,3 +86,27 @@ def test_interquartile_mean_matches_scipy(n):
     assert interquartile_mean(values) == pytest.approx(stats.trim_mean(values, 0.25), abs=1e-12)
     batch = np.random.default_rng(n).normal(size=(5, n))
     np.testing.assert_allclose(interquartile_mean(batch, axis=-1), stats.trim_mean(batch, 0.25, axis=-1))
+
+
+def test_seed_statistics_reports_the_final_evaluation_beside_steps_to_solve():
+    # Four runs passed some evaluation, but two of them ended below the threshold: solved once, then forgot.
+    steps = [2000, 4000, 6000, 8000, math.nan]
+    finals = [500.0, 480.0, 300.0, 474.9, 100.0]
+    s = seed_statistics(steps, finals, budget=10_000, threshold=475)
+    assert (s.solved, s.solved_at_end) == (4, 2)
+    assert s.solve_rate_at_end == pytest.approx(0.4)
+    assert s.solved_at_end_interval == wilson_interval(2, 5)
+    text = str(s)
+    assert "solved at some evaluation" in text and "4/5" in text
+    assert "solved at the final evaluation" in text and "2/5" in text
+    # Without a threshold there is no verdict at the end, and no row for it.
+    plain = seed_statistics(steps, finals, budget=10_000)
+    assert plain.solved_at_end is None and math.isnan(plain.solve_rate_at_end)
+    assert "final evaluation" not in str(plain)
+
+
+@pytest.mark.parametrize(("k", "half_width"), [(2, 0.032), (50, 0.096), (98, 0.032)])
+def test_wilson_width_with_100_runs_depends_on_the_rate(k, half_width):
+    # 100 seeds pin a rate near 0 or 1 to a few points, but one near 0.5 only to about +-10 points.
+    low, high = wilson_interval(k, 100)
+    assert (high - low) / 2 == pytest.approx(half_width, abs=0.001)

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from helpers import METRICS, SweepResult, get_preset, sweep
+from helpers.sweeps import sweep_grids
 
 
 @pytest.fixture(scope="module")
@@ -84,3 +85,58 @@ def test_bad_grids_get_plain_messages(grid, words):
 def test_a_sweep_needs_seeds():
     with pytest.raises(ValueError, match="seeds is empty"):
         sweep(get_preset("tuned"), {"gamma": [0.9]}, seeds=[])
+
+
+def test_table_reports_the_final_evaluation_beside_steps_to_solve(small_sweep):
+    lines = small_sweep.table().splitlines()
+    header = lines[0]
+    assert header.index("median steps") < header.index("solved at end") < header.index("final mean")
+    finals = small_sweep.run.final_mean_returns.reshape(4, 5)
+    for i, line in enumerate(lines[1:]):
+        at_end = int((finals[i] >= small_sweep.run.threshold).sum())
+        assert small_sweep.statistics[i].solved_at_end == at_end
+        # The row shows the checkpoint count and then the one at the end, each out of 5.
+        counts = [word for word in line.split() if word.endswith("/5")]
+        assert counts == [f"{small_sweep.statistics[i].solved}/5", f"{at_end}/5"], line
+    np.testing.assert_array_equal(small_sweep.metric("solve_rate_at_end"), (finals >= 475).mean(axis=1))
+
+
+def test_grids_trained_in_one_batch_are_each_a_sweep():
+    grid = {"learning_rate": [0.2, 1.0]}
+    gammas = {"gamma": [0.9, 0.99, 1.0]}
+    first, second = sweep_grids(
+        get_preset("tuned"), [grid, gammas], seeds=range(3), training_steps=3000, eval_every=1000, eval_episodes=10
+    )
+    assert len(first.cells) == 2 and len(second.cells) == 3
+    assert first.run.n_agents == 6 and second.run.n_agents == 9
+    assert [c.gamma for c in second.configs] == [0.9, 0.99, 1.0]
+    assert all(second.run.configs[i * 3 + j] is second.configs[i] for i in range(3) for j in range(3))
+    assert second.run.seeds == (0, 1, 2) * 3
+    for i, s in enumerate(second.statistics):
+        assert s.solved == np.isfinite(second.run.steps_to_solve[i * 3 : (i + 1) * 3]).sum()
+    assert "one batch of 15 agents" in str(second)
+    # One grid alone is exactly sweep().
+    alone = sweep(get_preset("tuned"), gammas, seeds=range(3), training_steps=3000, eval_every=1000, eval_episodes=10)
+    (same,) = sweep_grids(
+        get_preset("tuned"), [gammas], seeds=range(3), training_steps=3000, eval_every=1000, eval_episodes=10
+    )
+    np.testing.assert_array_equal(alone.run.final_returns, same.run.final_returns)
+    assert "batch" not in str(alone)
+    with pytest.raises(TypeError, match="list of one or more grids"):
+        sweep_grids(get_preset("tuned"), gammas, seeds=range(3))
+
+
+def test_solve_rates_plot_shows_both_rates_per_value():
+    gammas = {"gamma": [0.5, 1.0]}
+    result = sweep(get_preset("tuned"), gammas, seeds=range(4), training_steps=4000, eval_every=2000, eval_episodes=10)
+    fig = result.plot_solve_rates()
+    ax = fig.axes[0]
+    lines = [line for line in ax.get_lines() if len(line.get_ydata()) == 2 and line.get_linestyle() != "None"]
+    np.testing.assert_array_equal(lines[0].get_ydata(), result.metric("solve_rate"))
+    np.testing.assert_array_equal(lines[1].get_ydata(), result.metric("solve_rate_at_end"))
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["0.5", "1"]
+
+
+def test_solve_rates_plot_needs_a_sweep_of_one_setting(small_sweep):
+    with pytest.raises(ValueError, match="use plot_heatmap for two"):
+        small_sweep.plot_solve_rates("learning_rate")

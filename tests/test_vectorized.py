@@ -201,3 +201,33 @@ def test_environment_without_a_vector_version_is_refused_plainly():
         make_vector_env("MountainCar-v0", 4)
     with pytest.raises(ValueError, match="num_envs"):
         make_vector_env("CartPole-v1", 0)
+
+
+def test_the_summary_reports_the_final_evaluation_beside_steps_to_solve():
+    import dataclasses
+
+    result = train_agents(get_preset("tuned"), range(4), training_steps=6000, eval_every=2000, eval_episodes=20)
+    np.testing.assert_array_equal(result.solved_at_end, result.final_mean_returns >= result.threshold)
+    # Make every agent solve at a checkpoint but only one keep it: the summary must tell the two apart.
+    finals = np.full_like(result.final_returns, 100.0)
+    finals[2] = 500.0
+    forgetful = dataclasses.replace(result, steps_to_solve=np.full(4, 2000.0), final_returns=finals)
+    stats = forgetful.statistics()
+    assert (stats.solved, stats.solved_at_end) == (4, 1)
+    lines = str(forgetful).splitlines()
+    assert any("solved at some evaluation" in line and "4/4" in line for line in lines), lines
+    assert any("solved at the final evaluation" in line and "1/4" in line for line in lines), lines
+
+
+def test_select_keeps_the_chosen_agents_in_order():
+    result = train_agents(get_preset("tuned"), range(5), training_steps=3000, eval_every=None, eval_episodes=5)
+    part = result.select([3, 1])
+    assert part.seeds == (3, 1) and part.n_agents == 2
+    np.testing.assert_array_equal(part.q_tables[0], result.q_tables[3])
+    np.testing.assert_array_equal(part.final_returns, result.final_returns[[3, 1]])
+    np.testing.assert_array_equal(part.episode_returns[1], result.episode_returns[1])
+    assert part.wall_time_s == result.wall_time_s  # a batch-wide figure stays the batch's
+    with pytest.raises(ValueError, match="numbered 0 to 4"):
+        result.select([5])
+    with pytest.raises(TypeError, match="agent numbers"):
+        result.select([])
