@@ -271,6 +271,40 @@ class QLearningAgent:
         if self.learning_rate_schedule is not None:
             self.alpha = float(self.learning_rate_schedule(self.alpha))
 
+    @classmethod
+    def from_agent(cls, other: object, rng: np.random.Generator | None = None) -> QLearningAgent:
+        """A QLearningAgent holding a copy of another agent's table (notebooks 05 and 07).
+
+        ``other`` is any agent with ``q_table`` and ``discretizer`` (and, if it has them,
+        ``alpha``, ``gamma`` and ``epsilon``), such as the class notebook 04's exercise 3 builds.
+        The copy plays the same greedy policy and adds what the course's tools use:
+        :meth:`greedy_action`, saving with :func:`helpers.save_agent`, the explorers.
+        """
+        if isinstance(other, QLearningAgent):
+            return other
+        table, discretizer = getattr(other, "q_table", None), getattr(other, "discretizer", None)
+        if not isinstance(table, np.ndarray) or not isinstance(discretizer, Discretizer):
+            raise TypeError(
+                f"from_agent needs an agent with a q_table (a NumPy array) and a discretizer (a Discretizer), got "
+                f"{type(other).__name__}."
+            )
+        if table.shape[:-1] != discretizer.shape:
+            raise ValueError(
+                f"the agent's q_table has shape {table.shape} but its discretizer makes states of shape "
+                f"{discretizer.shape}; they must match."
+            )
+        agent = cls(
+            discretizer.shape,
+            table.shape[-1],
+            learning_rate=float(getattr(other, "alpha", 0.1)),
+            gamma=float(getattr(other, "gamma", 0.99)),
+            epsilon=float(getattr(other, "epsilon", 0.0)),
+            rng=np.random.default_rng(0) if rng is None else rng,
+            discretizer=discretizer,
+        )
+        agent.q_table[...] = table
+        return agent
+
     def __repr__(self) -> str:
         return (
             f"QLearningAgent(state_bins={self.state_bins}, action_size={self.action_size}, "

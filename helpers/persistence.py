@@ -125,7 +125,9 @@ def save_agent(
 
     Args:
         agent: The agent to save; it needs a ``discretizer`` so that it can act on raw
-            observations once loaded.
+            observations once loaded. Any agent with ``q_table`` and ``discretizer`` (notebook
+            04's own class) is saved as :meth:`QLearningAgent.from_agent` copies it, and loads
+            back as a :class:`QLearningAgent` with the same table.
         path: File name without extension (``run/agent``); ``.npz`` or ``.json`` is accepted.
         config: The settings it was trained with, stored for the record.
         metadata: Any JSON-ready extras (seed, evaluation score, ...).
@@ -134,7 +136,9 @@ def save_agent(
         The ``.npz`` and ``.json`` paths written.
     """
     if not isinstance(agent, QLearningAgent):
-        raise TypeError(f"save_agent needs a QLearningAgent, got {type(agent).__name__}.")
+        if not (hasattr(agent, "q_table") and hasattr(agent, "discretizer")):
+            raise TypeError(f"save_agent needs an agent with a q_table and a discretizer, got {type(agent).__name__}.")
+        agent = QLearningAgent.from_agent(agent)  # notebook 04's own class: its table, as the course's agent
     if agent.discretizer is None:
         raise ValueError("this agent has no discretizer; save_agent needs one so the loaded agent can act.")
     npz_path, json_path = _paths(path)

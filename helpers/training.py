@@ -539,7 +539,7 @@ class RunResult:
 
     config: QLearningConfig
     seed: int
-    agent: QLearningAgent
+    agent: QLearningAgent | Any
     training: TrainingResult
     evaluation: EvaluationResult
 
@@ -553,6 +553,7 @@ def run_experiment(
     *,
     progress: bool = False,
     rng: np.random.Generator | None = None,
+    agent_class: type | None = None,
 ) -> RunResult:
     """The complete project in one call: build, train, evaluate (notebook 07, source section 7).
 
@@ -560,6 +561,9 @@ def run_experiment(
     ``np.random.default_rng(seed)``; evaluation runs ``config.eval_episodes`` greedy episodes
     on seeds from ``seed + EVALUATION_SEED_OFFSET`` on, with CartPole-v1's own 500-step limit
     whatever the training cap was, so that every preset is judged by the same rule.
+
+    ``agent_class``, if given, builds the agent instead of ``config.make_agent``:
+    ``agent_class(config, rng, n_actions=...)``, the signature of notebook 04's exercise 3.
     """
     if not isinstance(config, QLearningConfig):
         raise TypeError(f"config must be a QLearningConfig (e.g. get_preset('tuned')), got {type(config).__name__}.")
@@ -567,7 +571,13 @@ def run_experiment(
     rng = np.random.default_rng(seed) if rng is None else check_rng(rng)
     env = make_env(config.env_id)
     try:
-        agent = config.make_agent(rng, action_size=int(env.action_space.n))
+        n_actions = int(env.action_space.n)
+        if agent_class is None:
+            agent = config.make_agent(rng, action_size=n_actions)
+        elif isinstance(agent_class, type):
+            agent = agent_class(config, rng, n_actions=n_actions)
+        else:
+            raise TypeError(f"agent_class must be a class such as MyAgent, got {agent_class!r:.60}.")
         training = train(env, agent, episodes=config.episodes, seed=seed, max_steps=config.max_steps, progress=progress)
         evaluation = evaluate(
             env, agent, episodes=config.eval_episodes, seed=seed + EVALUATION_SEED_OFFSET, progress=progress

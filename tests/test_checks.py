@@ -725,3 +725,36 @@ def test_wilson_check_on_an_unfinished_stub():
         raise NotImplementedError()
 
     fails(check_wilson_interval, stub, "not written yet")
+
+
+# ----------------------------------------------------------------------------- notebook 04, exercise 3
+def test_agent_class_check_passes_the_reference_answer(capsys):
+    from tests.own_agent import MyAgent
+
+    checks.check_agent_class(MyAgent)
+    assert capsys.readouterr().out.startswith("✓ MyAgent explores with probability epsilon")
+
+
+@pytest.mark.parametrize(
+    ("name", "words"),
+    [
+        ("NeverExplores", "never explores"),
+        ("BootstrapsOnTerminal", "bootstraps on a terminal state"),
+        ("DecaysBelowTheFloor", "below the floor"),
+        ("NoLearningRateDecay", "has no method decay_learning_rate"),
+        ("OnlyATable", "has no method choose_action"),
+    ],
+)
+def test_agent_class_check_names_the_usual_mistakes(name, words):
+    from tests import own_agent
+
+    with pytest.raises(ExerciseIncomplete, match=words):
+        checks.check_agent_class(getattr(own_agent, name))
+
+
+def test_agent_class_check_wants_the_class_not_an_agent():
+    from helpers import get_preset
+    from tests.own_agent import MyAgent
+
+    with pytest.raises(ExerciseIncomplete, match=r"pass the class itself"):
+        checks.check_agent_class(MyAgent(get_preset("tuned"), np.random.default_rng(0)))

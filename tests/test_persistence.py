@@ -144,7 +144,7 @@ def test_save_needs_an_existing_folder_and_a_real_agent(tmp_path):
     agent = get_preset("tuned").make_agent(np.random.default_rng(0))
     with pytest.raises(FileNotFoundError, match="does not exist; create it first"):
         save_agent(agent, tmp_path / "missing" / "agent")
-    with pytest.raises(TypeError, match="needs a QLearningAgent"):
+    with pytest.raises(TypeError, match="needs an agent with a q_table and a discretizer, got str"):
         save_agent("agent", tmp_path / "agent")
     with pytest.raises(ValueError, match="plain JSON values"):
         save_agent(agent, tmp_path / "agent", metadata={"x": object()})
@@ -180,3 +180,46 @@ def test_saved_files_get_ordinary_permissions(trained):
     umask = os.umask(0)
     os.umask(umask)
     assert path.with_suffix(".npz").stat().st_mode & 0o777 == 0o666 & ~umask
+
+
+# ----------------------------------------------------------------------------- notebook 04's own class
+def test_an_agent_of_ones_own_class_saves_and_loads_as_the_course_agent(tmp_path):
+    from tests.own_agent import MyAgent
+
+    config = get_preset("tuned")
+    mine = MyAgent(config, np.random.default_rng(0))
+    mine.q_table[...] = np.random.default_rng(1).random(mine.q_table.shape)
+    save_agent(mine, tmp_path / "mine", config=config)
+    loaded = load_agent(tmp_path / "mine")
+    assert np.array_equal(loaded.q_table, mine.q_table) and loaded.discretizer.shape == mine.discretizer.shape
+    assert loaded.gamma == mine.gamma and loaded.epsilon == mine.epsilon
+    with pytest.raises(TypeError, match="an agent with a q_table and a discretizer"):
+        save_agent(object(), tmp_path / "nothing")
+
+
+def test_a_class_saved_from_its_source_runs_on_its_own(tmp_path):
+    import sys
+
+    from helpers import load_agent_class, save_agent_class
+
+    module = tmp_path / "notebook_cell.py"  # stands for a notebook cell: the class calls a function beside it
+    from tests.own_agent import reference_source
+
+    module.write_text(reference_source() + "\nUNUSED = object()\n")
+    sys.path.insert(0, str(tmp_path))
+    try:
+        import notebook_cell
+    finally:
+        sys.path.remove(str(tmp_path))
+    path = save_agent_class(notebook_cell.MyAgent, tmp_path / "my_agent.py")
+    text = path.read_text()
+    assert "import numpy as np" in text and "def decay_epsilon" in text and "SOLUTION" not in text
+    assert "UNUSED" not in text  # only what the class uses
+    saved = load_agent_class(path)
+    agent = saved(get_preset("tuned"), np.random.default_rng(0))
+    agent.decay_epsilon()
+    assert agent.epsilon == pytest.approx(0.97)
+    with pytest.raises(FileNotFoundError, match=r"notebook 04 writes it in exercise 3"):
+        load_agent_class(tmp_path / "missing.py")
+    with pytest.raises(ValueError, match=r"ending in \.py"):
+        save_agent_class(notebook_cell.MyAgent, tmp_path / "my_agent.txt")

@@ -1,5 +1,7 @@
 """The training loop and greedy evaluation: API, bootstrap rule, seeding, results."""
 
+import re
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -261,3 +263,97 @@ def test_every_evaluation_episode_replays_from_its_seed_alone():
             obs, _, terminated, truncated, _ = env.step(agent.greedy_action(obs, ties))
             steps, done = steps + 1, terminated or truncated
         assert steps == result.lengths[i], i
+
+
+# ----------------------------------------------------------------------------- any object with the agent's methods
+def test_train_accepts_a_class_of_ones_own_and_it_solves():
+    from tests.own_agent import MyAgent
+
+    config = get_preset("tuned")
+    env = make_env()
+    agent = MyAgent(config, np.random.default_rng(0))
+    result = train(env, agent, episodes=config.episodes, seed=0, max_steps=config.max_steps)
+    assert result.epsilons[-1] == pytest.approx(config.epsilon_min)  # both decays ran once per episode
+    assert result.learning_rates[-1] == pytest.approx(config.learning_rate_min)
+    assert evaluate(env, agent, episodes=100, seed=1_000_000).solved
+    again = MyAgent(config, np.random.default_rng(0))
+    train(env, again, episodes=config.episodes, seed=0, max_steps=config.max_steps)
+    assert np.array_equal(again.q_table, agent.q_table)  # the same seed, the same agent
+
+
+def test_an_agent_gets_states_as_tuples_and_its_updates_see_terminated_not_done():
+    from tests.own_agent import MyAgent
+
+    seen = []
+
+    class Watched(MyAgent):
+        def update_q_value(self, state, action, reward, next_state, terminated):
+            seen.append((state, next_state, terminated))
+            return super().update_q_value(state, action, reward, next_state, terminated)
+
+    config = get_preset("tuned").replace(bins=(1, 1, 1, 1), low=(-1, -1, -1, -1), high=(1, 1, 1, 1))
+    agent = Watched(config, np.random.default_rng(0))
+    agent.discretizer = Discretizer.uniform(low=[-0.5], high=[5.5], bins=[6])
+    agent.q_table = np.zeros((6, 2))
+    train(Corridor(truncate_at=3), agent, episodes=1, seed=0)
+    assert [s for s, _, _ in seen] == [(0,), (1,), (2,)] and not any(t for _, _, t in seen)
+
+
+@pytest.mark.parametrize(
+    ("name", "words"),
+    [
+        ("OnlyATable", "has no method choose_action: train calls choose_action(state)"),
+        ("NoLearningRateDecay", None),  # optional: alpha stays where it is
+    ],
+)
+def test_train_names_what_an_agent_lacks(name, words):
+    from tests import own_agent
+
+    config = get_preset("tuned")
+    agent = getattr(own_agent, name)(config, np.random.default_rng(0))
+    if words is None:
+        result = train(make_env(), agent, episodes=3, seed=0)
+        assert np.all(result.learning_rates == config.learning_rate)
+        return
+    with pytest.raises(TypeError, match=re.escape(words)):
+        train(make_env(), agent, episodes=1, seed=0)
+
+
+def test_train_explains_a_class_passed_for_an_agent_and_a_wrong_action():
+    from tests.own_agent import MyAgent
+
+    with pytest.raises(TypeError, match=r"is the class MyAgent itself; pass an agent made from it"):
+        train(make_env(), MyAgent, episodes=1, seed=0)
+
+    class FloatAction(MyAgent):
+        def choose_action(self, state):
+            return 0.5
+
+    with pytest.raises(TypeError, match=r"FloatAction.choose_action must return one action as an int, .*0.5"):
+        train(make_env(), FloatAction(get_preset("tuned"), np.random.default_rng(0)), episodes=1, seed=0)
+
+    class WrongTable(MyAgent):
+        def __init__(self, config, rng, n_actions=2):
+            super().__init__(config, rng, n_actions)
+            self.q_table = np.zeros((3, 2))
+
+    with pytest.raises(ValueError, match=r"q_table has shape \(3, 2\), but its discretizer makes states of shape"):
+        train(make_env(), WrongTable(get_preset("tuned"), np.random.default_rng(0)), episodes=1, seed=0)
+
+
+def test_run_experiment_with_an_agent_class_and_evaluate_breaks_its_ties_like_the_course_agent():
+    from tests.own_agent import MyAgent
+
+    run = run_experiment(get_preset("tuned"), 0, agent_class=MyAgent)
+    assert isinstance(run.agent, MyAgent) and run.evaluation.solved
+    copy = QLearningAgent.from_agent(run.agent)
+    assert np.array_equal(copy.q_table, run.agent.q_table) and copy.q_table is not run.agent.q_table
+    # Greedy play on the same table with the same tie-breaks: the same evaluation, episode for episode.
+    env = make_env()
+    mine, course = (evaluate(env, a, episodes=20, seed=5) for a in (run.agent, copy))
+    assert np.array_equal(mine.returns, course.returns)
+    fresh = MyAgent(get_preset("tuned"), np.random.default_rng(0))  # all ties: both pick by the same draw
+    first, second = (evaluate(env, a, episodes=5, seed=9) for a in (fresh, QLearningAgent.from_agent(fresh)))
+    assert np.array_equal(first.returns, second.returns)
+    with pytest.raises(TypeError, match="agent_class must be a class"):
+        run_experiment(get_preset("tuned"), 0, agent_class=MyAgent(get_preset("tuned"), np.random.default_rng(0)))
