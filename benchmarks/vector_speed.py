@@ -14,7 +14,8 @@ Prints:
 * **Memory**: the peak resident memory of a 1000-agent run with the full evaluation protocol,
   measured in a fresh process.
 * **Experiments**: the tuned preset on 100 seeds (100,000 steps each, evaluated every 2,000) and
-  a sweep of 27 settings x 20 seeds, with their wall times and verdicts.
+  notebook 08a's two sweeps, 27 settings x 20 seeds and 7 values of gamma x 20 seeds, trained in
+  one batch with ``sweep_grids``, with their wall times and verdicts.
 """
 
 from __future__ import annotations
@@ -28,7 +29,8 @@ import time
 
 import numpy as np
 
-from helpers import get_preset, make_vector_env, sweep, train_agents
+from helpers import get_preset, make_vector_env, train_agents
+from helpers.sweeps import sweep_grids
 
 
 def bare_vector_env(n: int, steps: int, seed: int, actions: str) -> float:
@@ -103,7 +105,7 @@ def main() -> None:
         f"({result.evaluation_steps:,} evaluation steps)"
     )
 
-    print("\nA sweep of 27 settings x 20 seeds (100,000 steps each)")
+    print("\nNotebook 08a's sweeps in one batch: 27 settings x 20 seeds and 7 gammas x 20 seeds (100,000 steps each)")
     grid = {
         "bins": [(1, 1, 4, 6), (1, 1, 6, 8), (1, 1, 8, 12)],
         "learning_rate": [0.1, 0.5, 1.0],
@@ -113,9 +115,11 @@ def main() -> None:
             {"epsilon_schedule": "linear", "epsilon_decay_episodes": 100},
         ],
     }
+    gammas = {"gamma": [0.8, 0.9, 0.95, 0.99, 0.995, 0.999, 1.0]}
     start = time.perf_counter()
-    swept = sweep(get_preset("tuned"), grid, seeds=range(20))
+    swept, gamma_swept = sweep_grids(get_preset("tuned"), [grid, gammas], seeds=range(20))
     print(f"{time.perf_counter() - start:.1f} s; best cell: {swept.best()}")
+    print(gamma_swept.table())
 
 
 if __name__ == "__main__":
