@@ -17,8 +17,9 @@ greedy evaluation episodes, one every ``eval_every`` training steps) that passed
 of many tries and favours the agent; and *solved at end*, from the final evaluation after the
 whole budget, which shows whether the agents kept what they learned.
 
-:func:`sweep_grids` trains several grids in one batch: a vector step moves every agent at once,
-so two grids together cost little more than the larger one alone.
+``sweep(base, [grid, other_grid], seeds)`` (or :func:`sweep_grids`) trains several grids in one
+batch and returns one result per grid: a vector step moves every agent at once, so two grids
+together cost little more than the larger one alone.
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ import itertools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, overload
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -257,22 +258,53 @@ def _cell_text(value: float, metric: str) -> str:
     return f"{value:.0f}"
 
 
+@overload
 def sweep(
     base: QLearningConfig,
     grid: Mapping[str, Sequence[Any]],
+    seeds: Sequence[int],
+    *,
+    training_steps: int = ...,
+    eval_every: int = ...,
+    eval_episodes: int = ...,
+    progress: bool = ...,
+) -> SweepResult: ...
+
+
+@overload
+def sweep(
+    base: QLearningConfig,
+    grid: Sequence[Mapping[str, Sequence[Any]]],
+    seeds: Sequence[int],
+    *,
+    training_steps: int = ...,
+    eval_every: int = ...,
+    eval_episodes: int = ...,
+    progress: bool = ...,
+) -> tuple[SweepResult, ...]: ...
+
+
+def sweep(
+    base: QLearningConfig,
+    grid: Mapping[str, Sequence[Any]] | Sequence[Mapping[str, Sequence[Any]]],
     seeds: Sequence[int],
     *,
     training_steps: int = 100_000,
     eval_every: int = 2_000,
     eval_episodes: int = 100,
     progress: bool = False,
-) -> SweepResult:
+) -> SweepResult | tuple[SweepResult, ...]:
     """Train ``len(seeds)`` agents for every combination of ``grid`` (notebook 08a).
+
+    Given a list of grids instead of one, it trains them all in one batch (see
+    :func:`sweep_grids`) and returns one result per grid::
+
+        swept, gamma_swept = sweep(base, [grid, {"gamma": [0.9, 0.99]}], seeds=range(20))
 
     Args:
         base: The settings the grid changes.
-        grid: Setting name -> list of values (see the module docstring). Every cell uses the
-            same seeds, so cells are compared on equal terms.
+        grid: Setting name -> list of values (see the module docstring), or a list of such
+            grids. Every cell uses the same seeds, so cells are compared on equal terms.
         seeds: The seeds of each cell; 20 or more give a usable interval.
         training_steps: Training budget per agent.
         eval_every: Evaluate unsolved agents every this many steps.
@@ -280,18 +312,21 @@ def sweep(
         progress: Show a progress bar.
 
     Returns:
-        A :class:`SweepResult`; ``print`` it for the table, which reports beside each cell's solve
-        rate and steps to solve (the first passing evaluation) its final evaluation.
+        A :class:`SweepResult` (a tuple of them for a list of grids); ``print`` it for the table,
+        which reports beside each cell's solve rate and steps to solve (the first passing
+        evaluation) its final evaluation.
     """
-    return sweep_grids(
+    several = isinstance(grid, Sequence) and not isinstance(grid, str | bytes)
+    results = sweep_grids(
         base,
-        [grid],
+        list(grid) if several else [grid],
         seeds,
         training_steps=training_steps,
         eval_every=eval_every,
         eval_episodes=eval_episodes,
         progress=progress,
-    )[0]
+    )
+    return results if several else results[0]
 
 
 def sweep_grids(

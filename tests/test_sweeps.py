@@ -104,7 +104,7 @@ def test_table_reports_the_final_evaluation_beside_steps_to_solve(small_sweep):
 def test_grids_trained_in_one_batch_are_each_a_sweep():
     grid = {"learning_rate": [0.2, 1.0]}
     gammas = {"gamma": [0.9, 0.99, 1.0]}
-    first, second = sweep_grids(
+    first, second = sweep(
         get_preset("tuned"), [grid, gammas], seeds=range(3), training_steps=3000, eval_every=1000, eval_episodes=10
     )
     assert len(first.cells) == 2 and len(second.cells) == 3
@@ -122,8 +122,15 @@ def test_grids_trained_in_one_batch_are_each_a_sweep():
     )
     np.testing.assert_array_equal(alone.run.final_returns, same.run.final_returns)
     assert "batch" not in str(alone)
+    # A list of grids to sweep() is sweep_grids().
+    again = sweep_grids(
+        get_preset("tuned"), [grid, gammas], seeds=range(3), training_steps=3000, eval_every=1000, eval_episodes=10
+    )
+    np.testing.assert_array_equal(again[1].run.final_returns, second.run.final_returns)
     with pytest.raises(TypeError, match="list of one or more grids"):
         sweep_grids(get_preset("tuned"), gammas, seeds=range(3))
+    with pytest.raises(TypeError, match="list of one or more grids"):
+        sweep(get_preset("tuned"), [], seeds=range(3))
 
 
 def test_solve_rates_plot_shows_both_rates_per_value():
