@@ -6,9 +6,9 @@ Prints steps per second for:
 
 * the bare environment: ``gym.make("CartPole-v1")`` stepping random actions (the ceiling any
   agent loop can reach, since every loop must step the same environment);
-* the course's ``helpers.train`` at the source document's settings and at the tuned preset;
-* the source document's own loop, ported to the Gymnasium 1.x API and nothing else changed
-  (``np.digitize`` per element, tuple indexing, ``np.argmax``), at the source's settings;
+* the course's ``helpers.train`` at the original tutorial's settings and at the tuned preset;
+* the original tutorial's own loop, ported to the Gymnasium 1.x API and nothing else changed
+  (``np.digitize`` per element, tuple indexing, ``np.argmax``), at the original tutorial's settings;
 
 and each as a ratio to the bare environment. Each figure is the median of several repeats, so
 a noisy machine moves all of them together and the ratios stay comparable.
@@ -47,7 +47,7 @@ def course_loop(preset: str, episodes: int, seed: int) -> float:
 
 
 # ---------------------------------------------------------------------------------------------
-# The source document's code, sections 2-4, with only the Gymnasium 1.x API and an explicit rng.
+# The original tutorial's code, sections 2-4, with only the Gymnasium 1.x API and an explicit rng.
 def _source_discretize_state(state, bins):
     discrete_state = []
     for i in range(len(state)):
@@ -130,7 +130,7 @@ def main() -> None:
         "bare": 'bare gym.make("CartPole-v1"), random actions',
         "course-source": "helpers.train, source settings",
         "course-tuned": "helpers.train, tuned preset",
-        "source-loop": "source document's loop, ported",
+        "source-loop": "original tutorial's loop, ported",
     }
     print(f"{'loop':<48} {'steps/s':>10} {'ratio to bare':>14}")
     for key, label in labels.items():

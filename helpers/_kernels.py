@@ -6,7 +6,7 @@ the same. numba compiles them to machine code on first use (cached on disk after
 version of the same step needs some forty array operations, each with a fixed cost of about a
 microsecond, which at 100 agents costs more than the environment's own step.
 
-Schedule codes (one per agent): 0 the source's decay, 1 exponential decay with a floor, 2 linear
+Schedule codes (one per agent): 0 the original tutorial's decay, 1 exponential decay with a floor, 2 linear
 decay, -1 none (a fixed learning rate).
 """
 

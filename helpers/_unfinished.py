@@ -46,7 +46,7 @@ def stub_name(value: BaseException, tb: TracebackType | None, namespace: dict[st
     line = linecache.getline(code.co_filename, tb.tb_lineno, frame.f_globals).strip()
     if not line.startswith("raise NotImplementedError"):
         return None
-    return code.co_name
+    return getattr(code, "co_qualname", code.co_name)  # a method: MyAgent.__init__
 
 
 def register(shell: Any = None) -> bool:

@@ -1,13 +1,13 @@
 """The tabular Q-learning agent (notebook 03).
 
-The agent keeps the source document's method names (``choose_action``, ``update_q_value``,
+The agent keeps the original tutorial's method names (``choose_action``, ``update_q_value``,
 ``decay_epsilon``) and attributes (``q_table``, ``alpha``, ``gamma``, ``epsilon``), so the
 source's code still reads naturally, and corrects three things:
 
 1. Randomness comes from an explicit ``np.random.Generator`` passed in, never the global
    ``np.random`` state, so the same seed gives the same Q-table.
 2. Ties between equal Q-values are broken at random. ``np.argmax`` always returns the first
-   maximum, so on a fresh all-zero table the source's agent always pushes left.
+   maximum, so on a fresh all-zero table the original tutorial's agent always pushes left.
 3. The update bootstraps unless the episode *terminated*. A time limit (``truncated``) is not
    a failure: the pole was still up, and the state still has a future worth
    :math:`\\gamma \\max_{a'} Q(s', a')`.
@@ -36,7 +36,7 @@ from helpers.schedules import Schedule, SourceDecay
 
 __all__ = ["QLearningAgent", "State"]
 
-#: A discrete state: a tuple of bin indices (the source's style) or one flat index.
+#: A discrete state: a tuple of bin indices (the original tutorial's style) or one flat index.
 State = tuple[int, ...] | int
 
 
@@ -52,18 +52,18 @@ class QLearningAgent:
         learning_rate: :math:`\\alpha \\in (0, 1]`, how far each update moves Q(s, a).
         gamma: :math:`\\gamma \\in [0, 1]`, the weight of future rewards.
         epsilon: Starting exploration rate :math:`\\epsilon \\in [0, 1]`.
-        epsilon_decay: Factor for the source's decay (used when ``epsilon_schedule`` is None).
-        epsilon_min: Minimum for the source's decay (used when ``epsilon_schedule`` is None).
+        epsilon_decay: Factor for the original tutorial's decay (used when ``epsilon_schedule`` is None).
+        epsilon_min: Minimum for the original tutorial's decay (used when ``epsilon_schedule`` is None).
         rng: The random generator for exploration and tie-breaks:
             ``np.random.default_rng(seed)``.
         discretizer: Maps raw observations to states; needed by :meth:`greedy_action` and the
             trainer. Its ``shape`` must equal ``state_bins``.
-        epsilon_schedule: How :meth:`decay_epsilon` changes epsilon; default: the source's
+        epsilon_schedule: How :meth:`decay_epsilon` changes epsilon; default: the original tutorial's
             :class:`~helpers.schedules.SourceDecay` with ``epsilon_decay`` and ``epsilon_min``.
         learning_rate_schedule: How :meth:`decay_learning_rate` changes alpha; default: alpha
-            stays fixed, as in the source.
+            stays fixed, as in the original tutorial.
         tie_break: ``"random"`` picks uniformly among equal best actions; ``"first"`` is the
-            source's ``np.argmax``, which always prefers action 0 (kept to reproduce the source).
+            source's ``np.argmax``, which always prefers action 0 (kept to reproduce the original tutorial).
 
     Example:
         >>> agent = QLearningAgent((2, 3), 2, rng=np.random.default_rng(0))
@@ -109,8 +109,8 @@ class QLearningAgent:
                     f"{self.state_bins}; they must match."
                 )
         self.discretizer = discretizer
-        # None means the source's rule, read from epsilon_decay and epsilon_min at each call, so
-        # that setting agent.epsilon_min = ... works as it does in the source's code.
+        # None means the original tutorial's rule, read from epsilon_decay and epsilon_min at each call, so
+        # that setting agent.epsilon_min = ... works as it does in the original tutorial's code.
         self.epsilon_schedule: Schedule | None = epsilon_schedule
         self.learning_rate_schedule: Schedule | None = learning_rate_schedule
         if tie_break not in ("random", "first"):

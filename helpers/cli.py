@@ -66,7 +66,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--preset",
         choices=sorted(PRESETS),
         default="tuned",
-        help="'tuned' solves CartPole-v1; 'source' is the source document's exact settings (default: tuned)",
+        help="'tuned' solves CartPole-v1; 'source' is the original tutorial's exact settings (default: tuned)",
     )
     run.add_argument(
         "--seed",

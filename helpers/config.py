@@ -3,9 +3,9 @@
 ``QLearningConfig`` holds what a training run needs; notebooks create one in a visible
 "Hyperparameters" cell. Two presets are named:
 
-* ``"source"``: exactly the source document's settings (10 bins per variable over the
+* ``"source"``: exactly the original tutorial's settings (10 bins per variable over the
   observation bounds, alpha 0.1, gamma 0.99, epsilon 1.0 decayed by 0.995 per episode to 0.01,
-  2000 episodes capped at 200 steps). It never solves CartPole-v1; notebook 09 shows why.
+  2000 episodes capped at 200 steps). It never solves CartPole-v1; notebook 09a shows why.
 * ``"tuned"``: bins only where the episode lives, decaying learning and exploration rates, full
   500-step episodes. It solves CartPole-v1 (greedy mean >= 475 over 100 episodes).
 """
@@ -39,7 +39,7 @@ class QLearningConfig:
     """Gymnasium environment id. CartPole-v1: 500-step limit, solved at 475."""
 
     bin_layout: Literal["source", "uniform"] = "source"
-    """``"source"``: ``np.linspace(low, high, n)`` edges read as the source's ``discretize_state``
+    """``"source"``: ``np.linspace(low, high, n)`` edges read as the original tutorial's ``discretize_state``
     does; ``"uniform"``: ``n`` equal bins over ``[low, high]``, values outside go to the outer bins."""
 
     bins: tuple[int, ...] = (10, 10, 10, 10)
@@ -55,7 +55,7 @@ class QLearningConfig:
     """alpha in (0, 1] at the start: how far one update moves Q(s, a) towards its target."""
 
     learning_rate_decay: float = 1.0
-    """Factor applied to alpha after each episode; 1.0 keeps alpha fixed (the source)."""
+    """Factor applied to alpha after each episode; 1.0 keeps alpha fixed (the original tutorial)."""
 
     learning_rate_min: float = 0.1
     """alpha never decays below this."""
@@ -82,13 +82,13 @@ class QLearningConfig:
 
     tie_break: Literal["random", "first"] = "random"
     """How equal Q-values are resolved: ``"random"``, or ``"first"`` (``np.argmax``, always action 0
-    on a fresh table), which the source preset keeps to reproduce the source's result."""
+    on a fresh table), which the source preset keeps to reproduce the original tutorial's result."""
 
     episodes: int = 2000
     """Training episodes."""
 
     max_steps: int = 200
-    """Cap on steps per training episode (the source: 200; CartPole-v1's own limit: 500)."""
+    """Cap on steps per training episode (the original tutorial: 200; CartPole-v1's own limit: 500)."""
 
     eval_episodes: int = 100
     """Greedy evaluation episodes; the solved criterion averages over 100."""
@@ -205,7 +205,7 @@ class QLearningConfig:
         return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in data.items()})
 
 
-#: The source document's settings, exactly (see the module docstring).
+#: The original tutorial's settings, exactly (see the module docstring).
 SOURCE = QLearningConfig(tie_break="first")
 
 #: A setting that solves CartPole-v1. Position and cart velocity get one bin each (they are

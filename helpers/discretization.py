@@ -15,7 +15,7 @@ index             state variable              unit         episode terminates be
 
 Two ways to build bins are provided:
 
-* :func:`create_bins` and :func:`discretize_state` are the source document's code, kept
+* :func:`create_bins` and :func:`discretize_state` are the original tutorial's code, kept
   exactly (a Python loop with ``np.digitize`` per element), so that notebook 02 can show it and
   then measure what it costs.
 * :class:`Discretizer` is the same map, vectorized, for one observation or a whole batch. Built
@@ -29,7 +29,7 @@ How an index is found: a variable with ``n`` bins has ``n - 1`` interior *cut po
 .. math:: i(x) = \\#\\{k : c_k \\le x\\} \\in \\{0, \\dots, n-1\\},
 
 which is exactly ``np.digitize(x, cuts)`` (and ``np.searchsorted(cuts, x, side="right")``).
-The source's ``np.digitize(x, edges) - 1`` clipped to ``[0, n-1]`` is the same rule with the
+The original tutorial's ``np.digitize(x, edges) - 1`` clipped to ``[0, n-1]`` is the same rule with the
 cut points ``edges[1:]``: the lowest edge never changes an index once values below it are
 clipped into bin 0.
 """
@@ -47,15 +47,15 @@ from helpers._validation import check_int
 
 __all__ = ["SOURCE_HIGH", "SOURCE_LOW", "Discretizer", "create_bins", "discretize_state"]
 
-#: The ranges the source document's ``create_bins`` spreads its bins over (per state variable).
+#: The ranges the original tutorial's ``create_bins`` spreads its bins over (per state variable).
 SOURCE_LOW = (-4.8, -4.0, -0.418, -4.0)
 SOURCE_HIGH = (4.8, 4.0, 0.418, 4.0)
 
 
 def create_bins(num_bins: int = 10) -> list[np.ndarray]:
-    """The source document's bins: ``num_bins`` evenly spaced edges per state variable.
+    """The original tutorial's bins: ``num_bins`` evenly spaced edges per state variable.
 
-    Taught in notebook 02. Kept exactly as the source wrote it (``np.linspace`` over the
+    Taught in notebook 02. Kept exactly as the original tutorial wrote it (``np.linspace`` over the
     observation bounds for position and angle, +-4 for the velocities), mistakes included: the
     pole-angle edges span +-0.418 rad although an episode ends at +-0.2095 rad, so half of
     those bins can never be visited.
@@ -73,7 +73,7 @@ def create_bins(num_bins: int = 10) -> list[np.ndarray]:
 
 
 def discretize_state(state: ArrayLike, bins: Sequence[np.ndarray]) -> tuple[int, ...]:
-    """The source document's map from a continuous state to a tuple of bin indices.
+    """The original tutorial's map from a continuous state to a tuple of bin indices.
 
     Taught in notebook 02, where students write it themselves. This reference keeps the
     source's algorithm (one ``np.digitize`` call per element, then clipping) and adds only

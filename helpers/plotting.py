@@ -45,7 +45,7 @@ OKABE_ITO = ("#000000", "#E69F00", "#56B4E9", "#009E73", "#F0E442", "#0072B2", "
 def moving_average(values: ArrayLike, window: int) -> np.ndarray:
     """Mean of each run of ``window`` consecutive values (notebook 06).
 
-    The source's ``np.convolve(x, np.ones(w) / w, mode="valid")``: element ``i`` is the mean of
+    The original tutorial's ``np.convolve(x, np.ones(w) / w, mode="valid")``: element ``i`` is the mean of
     ``values[i : i + window]``, so the result has ``len(values) - window + 1`` entries and
     belongs at episode numbers ``window, ..., len(values)`` (counting episodes from 1).
 
@@ -252,7 +252,7 @@ def plot_seed_curves(
 
 
 def plot_solve_fraction(results: dict[str, MultiSeedResult], *, title: str = "Seeds solved so far") -> Figure:
-    """Fraction of seeds solved by each training step, with a Wilson 95% band (notebooks 08a, 09).
+    """Fraction of seeds solved by each training step, with a Wilson 95% band (notebooks 08a, 09b).
 
     A seed counts from the evaluation that first solved it. Curves that reach higher sooner are
     better; where one never climbs, that setting never solved within the budget.

@@ -8,7 +8,7 @@ exploration off.
 =========================  ====================================  ================================
 schedule                   next value                            note
 =========================  ====================================  ================================
-:class:`SourceDecay`       ``v * decay`` if ``v > minimum``      the source's rule; may end just
+:class:`SourceDecay`       ``v * decay`` if ``v > minimum``      the original tutorial's rule; may end just
                                                                  below ``minimum``
 :class:`ExponentialDecay`  ``max(floor, v * decay)``             never below its floor
 :class:`LinearDecay`       ``max(end, v - (start - end)/steps)`` reaches ``end`` after ``steps``
@@ -28,7 +28,7 @@ __all__ = ["ExponentialDecay", "LinearDecay", "Schedule", "SourceDecay", "schedu
 
 @dataclass(frozen=True)
 class SourceDecay:
-    """The source document's epsilon decay, exactly: multiply while above the minimum.
+    """The original tutorial's epsilon decay, exactly: multiply while above the minimum.
 
     Taught in notebook 04. Because the test happens *before* the multiplication, the last step
     can land below ``minimum`` (0.01004 * 0.995 = 0.00999): notebook 04 shows it and

@@ -1,7 +1,7 @@
 """Training and greedy evaluation on the Gymnasium 1.x API (notebooks 04, 05 and 07).
 
 Both functions return a result object instead of printing, so that a notebook can plot it, a
-test can assert on it and a script can save it. The loop is the source document's, with the
+test can assert on it and a script can save it. The loop is the original tutorial's, with the
 Gymnasium 1.x API and the time limit handled correctly::
 
     obs, info = env.reset(seed=seed)                     # old gym: obs = env.reset()

@@ -96,12 +96,12 @@ def test_running_a_student_copy_stops_at_the_first_exercise_with_a_plain_message
 
 
 def exercise_names(notebook: nbformat.NotebookNode) -> set[str]:
-    """The functions the student writes: those defined in the notebook's solution cells."""
+    """The functions and classes the student writes: those defined in the notebook's solution cells."""
     return {
         name
         for cell in notebook.cells
         if cell.metadata.get("nbgrader", {}).get("solution")
-        for name in re.findall(r"^def (\w+)\(", cell.source, re.M)
+        for name in re.findall(r"^(?:def|class) (\w+)\b", cell.source, re.M)
     }
 
 
