@@ -400,7 +400,7 @@ def _discretize_mismatch(name: str, state: np.ndarray, got: tuple[int, ...], exp
 def check_discretize_state(discretize_state_fn: Callable[[Any, Any], Any]) -> str:
     """Check a student's ``discretize_state(state, bins) -> tuple`` (notebook 02).
 
-    Compared with the source document's rule on every bin edge, just below and above each edge,
+    Compared with the original tutorial's rule on every bin edge, just below and above each edge,
     far outside the bins, and on random states, for 10 and 6 bins, in float64 and float32.
     """
     name = "discretize_state"
@@ -682,7 +682,7 @@ def check_decay_epsilon(decay_epsilon: Callable[[float, float, float], float]) -
         (0.8, 0.995, 0.01),
         (0.5, 0.5, 0.3),  # the product falls below the floor
         (0.3, 0.5, 0.3),  # already at the floor
-        (0.01004, 0.995, 0.01),  # just above the floor: the source's rule overshoots here
+        (0.01004, 0.995, 0.01),  # just above the floor: the original tutorial's rule overshoots here
         (0.005, 0.9, 0.01),  # below the floor (a schedule that started low)
         (0.6, 0.8, 0.05),  # tells a subtracted decay from a multiplied 1 - decay
     ]
@@ -709,7 +709,7 @@ def check_decay_epsilon(decay_epsilon: Callable[[float, float, float], float]) -
         ),
         (
             lambda e, d, f: e * d if e > f else e,
-            "tests the floor before it multiplies (the source document's rule), so the last step can take "
+            "tests the floor before it multiplies (the original tutorial's rule), so the last step can take "
             "epsilon below the floor; the floor must hold for the result.",
         ),
         (
@@ -1199,18 +1199,18 @@ def check_agent_class(agent_class: type) -> str:
 def _balancing_agent() -> _WatchedAgent:
     """A greedy agent with a hand-made table that reaches CartPole's time limit on some seeds.
 
-    On the tuned preset's bins (pole angle and spin only): push the way the pole leans; when it
-    is nearly upright, a fast spin the other way decides. On the check's seeds 15 to 19 it
+    On the tuned preset's bins (pole angle and pole angular velocity only): push the way the pole leans; when it
+    is nearly upright, a fast angular velocity the other way decides. On the check's seeds 15 to 19 it
     balances for 500, 363, 500, 359 and 450 steps: some episodes end by the time limit
     (truncated) and some by a fall (terminated). Its epsilon is 1, so an evaluation that explores
     falls apart.
     """
     discretizer = get_preset("tuned").make_discretizer()
     agent = _WatchedAgent(discretizer.shape, 2, epsilon=1.0, rng=np.random.default_rng(0), discretizer=discretizer)
-    angle_bins, spin_bins = discretizer.shape[2], discretizer.shape[3]
-    push_right = np.zeros((angle_bins, spin_bins), dtype=bool)
+    angle_bins, velocity_bins = discretizer.shape[2], discretizer.shape[3]
+    push_right = np.zeros((angle_bins, velocity_bins), dtype=bool)
     push_right[angle_bins // 2 :] = True  # leaning right
-    push_right[angle_bins // 2 - 1, -1] = True  # a little left, spinning fast to the right
+    push_right[angle_bins // 2 - 1, -1] = True  # a little left, turning fast to the right
     push_right[angle_bins // 2, 0] = False  # and its mirror image
     agent.q_table[..., 1] = push_right
     agent.q_table[..., 0] = ~push_right
