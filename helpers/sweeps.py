@@ -176,7 +176,7 @@ class SweepResult:
         ax.set_xlabel(x)
         ax.set_ylim(-0.03, 1.03)
         ax.set_ylabel("fraction of seeds")
-        ax.legend(loc="lower right")
+        ax.legend(loc="best")
         ax.grid(alpha=0.3)
         ax.set_title(title or f"Seeds solved, {self.seeds_per_cell} per value of {x}")
         return fig
