@@ -41,8 +41,9 @@ __all__ = [
     "train",
 ]
 
-#: The solved criterion averages the return over this many consecutive episodes (the original
-#: Gym leaderboard's convention; Gymnasium itself stores only the threshold).
+#: The solved criterion averages the return over this many episodes. The number is the old Gym
+#: leaderboard's, which averaged 100 consecutive *training* episodes; the course averages 100
+#: greedy *evaluation* episodes (Gymnasium itself stores only the threshold).
 SOLVED_WINDOW = 100
 
 #: Evaluation episodes use seeds from ``training seed + EVALUATION_SEED_OFFSET`` on, so they
@@ -269,8 +270,8 @@ class EvaluationResult:
     def solved(self) -> bool:
         """Mean return >= the env's ``reward_threshold`` over at least 100 episodes.
 
-        Gymnasium stores the threshold (CartPole-v1: 475); averaging over 100 consecutive
-        episodes is the convention of the original Gym leaderboard (``SOLVED_WINDOW``).
+        Gymnasium stores the threshold (CartPole-v1: 475); the window of 100 episodes
+        (``SOLVED_WINDOW``) is the old Gym leaderboard's, here over greedy evaluation episodes.
         """
         return self.episodes >= SOLVED_WINDOW and self.mean_return >= self.threshold
 
