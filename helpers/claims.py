@@ -47,16 +47,16 @@ __all__ = ["SHIPPED_SETTINGS", "STRICT_CLAIMS_VARIABLE", "ClaimFailed", "Noteboo
 #: at once: a run under test can never be lenient by accident.
 STRICT_CLAIMS_VARIABLE = "HELPERS_STRICT_CLAIMS"
 
-# The bins the tuned preset puts over the live region: one of 09's ablation variants.
+# The bins the tuned preset puts over the live region: one of 09a's ablation variants.
 _LIVE_BINS = {"bin_layout": "uniform", "bins": TUNED.bins, "low": TUNED.low, "high": TUNED.high}
 
 #: What each notebook's "what you may change" block holds as the course ships it.
 SHIPPED_SETTINGS: dict[str, dict[str, Any]] = {
     "01_environment": {"SEED": 0, "N_EPISODES": 1000, "LEAN_WEIGHT": 0.5},
     "02_discretization": {"config": TUNED, "SEED": 0, "N_RANDOM_EPISODES": 1000, "N_GREEDY_EPISODES": 10},
-    "03_agent": {"SEED": 0},
+    "03_agent": {"SEED": 0, "config": TUNED},
     "04_training": {"config": TUNED, "SEED": 0},
-    "05_evaluation": {"config": TUNED, "SEED": 0, "EXPLORATION_EPSILON": 0.1, "FRAMES_TO_SHOW": 6},
+    "05_evaluation": {"config": TUNED, "SEED": 0, "EXPLORATION_EPSILON": 0.1, "FRAMES_TO_SHOW": 6, "AGENT": "course"},
     "06_visualizing": {
         "config": TUNED,
         "SEED": 0,
@@ -71,16 +71,18 @@ SHIPPED_SETTINGS: dict[str, dict[str, Any]] = {
         "SEEDS": (0, 1, 2),
         "BAND_SEEDS": range(20),
         "BAND_BUDGET": 50_000,
+        "AGENT": "course",
     },
     "08a_parameter_tuning": {
         "SEEDS": range(100),
         "BUDGET": 100_000,
         "EVAL_EVERY": 2_000,
         "SWEEP_SEEDS": range(20),
+        "GAMMAS": (0.8, 0.9, 0.95, 0.99, 0.995, 0.999, 1.0),
         "source": SOURCE,
         "tuned": TUNED,
     },
-    "09_common_issues": {
+    "09a_plateau": {
         "source": SOURCE,
         "tuned": TUNED,
         "ABLATIONS": {
@@ -90,6 +92,11 @@ SHIPPED_SETTINGS: dict[str, dict[str, Any]] = {
         },
         "SOURCE_SEEDS": (0, 1, 2),
         "ABLATION_SEEDS": (0, 1),
+    },
+    "09b_gap_and_variance": {
+        "tuned": TUNED,
+        "source": SOURCE,
+        "SOURCE_SEEDS": (0, 1, 2),
         "GAP_SEEDS": range(20),
         "CHUNK": 10,
         "VARIANCE_SEEDS": tuple(range(10)),
@@ -112,11 +119,16 @@ class SettingsError(ValueError):
         return [f"✗ {self}"]
 
 
+#: Settings that take one of a few words: name -> {word: what it means}.
+_CHOICES = {"AGENT": {"course": "the package's QLearningAgent", "yours": "your MyAgent from notebook 04"}}
+
+
 def _check_value(name: str, shipped: Any, value: Any) -> None:
     """A plain error when ``value`` cannot stand where the notebook ships ``shipped``.
 
     Seeds (names with SEED) are whole numbers >= 0, every other count a whole number >= 1,
-    probabilities (names with EPSILON) lie in [0, 1], other numbers are finite, a config is a
+    probabilities (names with EPSILON) and discount factors (names with GAMMA) lie in [0, 1],
+    other numbers are finite, a config is a
     QLearningConfig, and a collection of seeds or counts holds at least one (each seed once).
     """
     seed = "SEED" in name
@@ -133,6 +145,15 @@ def _check_value(name: str, shipped: Any, value: Any) -> None:
     elif isinstance(shipped, Mapping):
         if not isinstance(value, Mapping) or not all(isinstance(v, QLearningConfig) for v in value.values()):
             raise SettingsError(f"{name} must be a dict of named QLearningConfigs, like the one it ships with.")
+    elif isinstance(shipped, tuple | list) and any(isinstance(v, float) for v in shipped):  # numbers, not counts
+        items = list(value) if isinstance(value, tuple | list | range | np.ndarray) else None
+        numbers_only = items and all(
+            isinstance(v, numbers.Real) and not isinstance(v, bool) and math.isfinite(v) for v in items
+        )
+        if not numbers_only:
+            raise SettingsError(f"{name} must hold one or more numbers; got {value!r:.60}.")
+        if "GAMMA" in name and not all(0 <= v <= 1 for v in items):
+            raise SettingsError(f"{name} holds discount factors, so each must lie between 0 and 1; got {value!r:.60}.")
     elif isinstance(shipped, tuple | list | range):
         items = list(value) if isinstance(value, tuple | list | range) else None
         if not items or not all(whole(v) for v in items):
@@ -142,6 +163,11 @@ def _check_value(name: str, shipped: Any, value: Any) -> None:
             raise SettingsError(
                 f"{name} holds the seed {twice[0]} more than once: give each seed once (it is one run)."
             )
+    elif isinstance(shipped, str):
+        choices = _CHOICES.get(name)
+        if choices and value not in choices:
+            said = " or ".join(f'"{c}" ({meaning})' for c, meaning in choices.items())
+            raise SettingsError(f"{name} must be {said}; got {value!r:.60}.")
     elif isinstance(shipped, numbers.Integral):
         if not whole(value):
             raise SettingsError(f"{name} must be {what}; got {value!r:.60}.")

@@ -58,7 +58,7 @@ def test_a_claim_on_the_students_function_is_a_note_outside_tests(lenient, capsy
 
 
 def test_the_other_preset_is_named_and_equal_sequences_are_the_same(lenient, capsys):
-    bands = {"BAND_SEEDS": range(20), "BAND_BUDGET": 50_000}
+    bands = {"BAND_SEEDS": range(20), "BAND_BUDGET": 50_000, "AGENT": "course"}
     s = NotebookSettings(
         "07_complete_project", source=PRESETS["source"], tuned=PRESETS["source"], SEEDS=[0, 1, 2], **bands
     )
@@ -75,16 +75,17 @@ def test_the_other_preset_is_named_and_equal_sequences_are_the_same(lenient, cap
 
 
 def test_a_dict_of_variants_reports_what_was_added(lenient):
-    shipped = SHIPPED_SETTINGS["09_common_issues"]
+    shipped = SHIPPED_SETTINGS["09a_plateau"]
     ablations = dict(shipped["ABLATIONS"]) | {"more bins": get_preset("source").replace(bins=(20, 20, 20, 20))}
-    s = NotebookSettings("09_common_issues", **(dict(shipped) | {"ABLATIONS": ablations}))
+    s = NotebookSettings("09a_plateau", **(dict(shipped) | {"ABLATIONS": ablations}))
     assert s.changes == ["ABLATIONS['more bins'] added"]
 
 
 def test_bad_use_is_a_plain_error(lenient):
     with pytest.raises(ValueError, match="no shipped settings are recorded for the notebook '99_x'"):
         NotebookSettings("99_x", SEED=0)
-    with pytest.raises(TypeError, match=r"missing \['EXPLORATION_EPSILON', 'FRAMES_TO_SHOW'\]; unexpected \['seed'\]"):
+    missing = r"missing \['AGENT', 'EXPLORATION_EPSILON', 'FRAMES_TO_SHOW'\]; unexpected \['seed'\]"
+    with pytest.raises(TypeError, match=missing):
         NotebookSettings("05_evaluation", config=get_preset("tuned"), SEED=0, seed=1)
     with pytest.raises(TypeError, match="needs True or False"):
         settings().claim([True], "a list is not a verdict")
@@ -98,7 +99,7 @@ def test_every_notebook_with_a_settings_block_is_recorded():
     for path in sorted((Path(__file__).resolve().parents[1] / "notebooks").glob("*.ipynb")):
         nb = nbformat.read(path, as_version=4)
         blocks = [c for c in nb.cells if c.cell_type == "code" and "what you may change" in c.source]
-        if path.stem == "00_introduction":
+        if path.stem in ("00_introduction", "09c_errors"):  # they train and measure nothing
             assert not blocks
             continue
         assert len(blocks) == 1, f"{path.name}: exactly one 'what you may change' block"
@@ -122,7 +123,10 @@ def test_every_notebook_with_a_settings_block_is_recorded():
         ("06_visualizing", "SEEDS", (0, 0, 1), "SEEDS holds the seed 0 more than once"),
         ("06_visualizing", "WINDOWS_TO_COMPARE", (5, -2), "WINDOWS_TO_COMPARE must hold one or more values"),
         ("08a_parameter_tuning", "SEEDS", range(-1, 3), "each a seed"),
-        ("09_common_issues", "ABLATIONS", {"more bins": 20}, "ABLATIONS must be a dict of named QLearningConfigs"),
+        ("08a_parameter_tuning", "GAMMAS", (0.9, 1.5), "each must lie between 0 and 1; got (0.9, 1.5)"),
+        ("08a_parameter_tuning", "GAMMAS", (), "GAMMAS must hold one or more numbers"),
+        ("05_evaluation", "AGENT", "mine", "or \"yours\" (your MyAgent from notebook 04); got 'mine'"),
+        ("09a_plateau", "ABLATIONS", {"more bins": 20}, "ABLATIONS must be a dict of named QLearningConfigs"),
     ],
 )
 def test_a_value_the_notebook_cannot_run_with_is_one_plain_line(lenient, notebook, name, value, words):

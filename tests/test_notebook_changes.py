@@ -12,6 +12,7 @@ The shipped notebooks themselves run under nbval with every claim strict (tests/
 from __future__ import annotations
 
 import re
+import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,6 +22,8 @@ import pytest
 from nbclient import NotebookClient
 
 from helpers.claims import STRICT_CLAIMS_VARIABLE
+from helpers.persistence import AGENT_CLASS_FILE
+from tests.own_agent import reference_source
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = ROOT / "notebooks"
@@ -39,6 +42,7 @@ class Change:
     changes_settings: bool = True
     check_fails: bool = False  # an answer its check rejects: the check cell's one-line ✗ is expected there
     notes: tuple[str, ...] = ()  # texts the notes must contain
+    own_class: bool = False  # run beside a my_agent.py holding notebook 04's MyAgent, as 04 leaves it
 
     @property
     def id(self) -> str:
@@ -78,9 +82,19 @@ CHANGES = [
         "few episodes watched",
         (("N_RANDOM_EPISODES = 1000", "N_RANDOM_EPISODES = 20"), ("N_GREEDY_EPISODES = 10", "N_GREEDY_EPISODES = 1")),
     ),
-    # 03: its one setting, the seed.
+    # 03: the seed, its settings block's suggestion, and no discount (no ceiling 1 / (1 - gamma)).
     Change("03_agent", "seed 1", (("SEED = 0", "SEED = 1"),)),
     Change("03_agent", "seed 42", (("SEED = 0", "SEED = 42"),)),
+    Change(
+        "03_agent",
+        "gamma 0.99",
+        (('config = get_preset("tuned")', 'config = get_preset("tuned").replace(gamma=0.99)'),),
+    ),
+    Change(
+        "03_agent",
+        "no discount",
+        (('config = get_preset("tuned")', 'config = get_preset("tuned").replace(gamma=1.0)'),),
+    ),
     # 04: its settings block's example, the explorer's two questions, and changes of our own.
     Change(
         "04_training",
@@ -118,6 +132,27 @@ CHANGES = [
             "With your train_agent this does not hold: your loop plays exactly the episodes helpers.train plays",
         ),
     ),
+    Change(
+        "04_training",
+        "an agent class that never explores, run past its check",
+        (
+            (
+                "        if self.rng.random() < self.epsilon:\n",
+                "        if False:  # never explores\n",
+            ),
+        ),
+        cell="class MyAgent:",
+        changes_settings=False,
+        check_fails=True,
+    ),
+    Change(
+        "04_training",
+        "an agent class that bootstraps on a terminal state, run past its check",
+        (("future = 0.0 if terminated else self.gamma", "future = self.gamma"),),
+        cell="class MyAgent:",
+        changes_settings=False,
+        check_fails=True,
+    ),
     Change("04_training", "another seed", (("SEED = 0", "SEED = 3"),)),
     Change("04_training", "the source preset", (('config = get_preset("tuned")', 'config = get_preset("source")'),)),
     Change(
@@ -144,6 +179,7 @@ CHANGES = [
     ),
     Change("05_evaluation", "the source preset", (('config = get_preset("tuned")', 'config = get_preset("source")'),)),
     Change("05_evaluation", "another seed", (("SEED = 0", "SEED = 8"),)),
+    Change("05_evaluation", "your own agent class", (('AGENT = "course"', 'AGENT = "yours"'),), own_class=True),
     # An agent trained for 5 episodes has many tied states: replays must break ties as the evaluation did.
     Change(
         "05_evaluation",
@@ -209,6 +245,7 @@ CHANGES = [
         (('tuned = get_preset("tuned")', 'tuned = get_preset("tuned").replace(tie_break="first")'),),
     ),
     Change("07_complete_project", "other and more seeds", (("SEEDS = (0, 1, 2)", "SEEDS = (10, 11, 12, 13)"),)),
+    Change("07_complete_project", "your own agent class", (('AGENT = "course"', 'AGENT = "yours"'),), own_class=True),
     Change(
         "07_complete_project",
         "the source preset twice",
@@ -261,10 +298,32 @@ CHANGES = [
         "one seed, one sweep seed",
         (("SEEDS = range(100)", "SEEDS = range(1)"), ("SWEEP_SEEDS = range(20)", "SWEEP_SEEDS = range(1)")),
     ),
-    # 09: its Try it's suggestions (variants added to ABLATIONS, the tuned preset's epsilon floor at 0.1,
-    # another CHUNK, GAP_SEEDS elsewhere, more ablation and variance seeds), and changes of our own.
+    # 08a's gamma sweep: another list, one value, only the extremes, and its Try it's other sample of sweep seeds.
     Change(
-        "09_common_issues",
+        "08a_parameter_tuning",
+        "another gamma list",
+        (("GAMMAS = (0.8, 0.9, 0.95, 0.99, 0.995, 0.999, 1.0)", "GAMMAS = (0.9, 0.97, 0.99)"),),
+    ),
+    Change(
+        "08a_parameter_tuning",
+        "one gamma",
+        (("GAMMAS = (0.8, 0.9, 0.95, 0.99, 0.995, 0.999, 1.0)", "GAMMAS = (0.99,)"),),
+        notes=("GAMMAS needs values below 0.99 and of 0.99 or more",),
+    ),
+    Change(
+        "08a_parameter_tuning",
+        "gamma 0.5 and 1",
+        (("GAMMAS = (0.8, 0.9, 0.95, 0.99, 0.995, 0.999, 1.0)", "GAMMAS = [0.5, 1.0]"),),
+    ),
+    Change(
+        "08a_parameter_tuning",
+        "another sample of sweep seeds",
+        (("SWEEP_SEEDS = range(20)", "SWEEP_SEEDS = range(100, 120)"),),
+    ),
+    # 09a: its Try it's suggestions (variants added to ABLATIONS, every source seed in the ablation), and
+    # changes of our own.
+    Change(
+        "09a_plateau",
         "combined fixes",
         (
             (
@@ -276,7 +335,7 @@ CHANGES = [
         ),
     ),
     Change(
-        "09_common_issues",
+        "09a_plateau",
         "live bins and the tuned schedules",
         (
             (
@@ -287,7 +346,7 @@ CHANGES = [
         ),
     ),
     Change(
-        "09_common_issues",
+        "09a_plateau",
         "more bins",
         (
             (
@@ -298,29 +357,55 @@ CHANGES = [
         ),
     ),
     Change(
-        "09_common_issues",
-        "tuned epsilon floor 0.1",
-        (('tuned = get_preset("tuned")', 'tuned = get_preset("tuned").replace(epsilon_min=0.1)'),),
-    ),
-    Change("09_common_issues", "chunks of 15", (("CHUNK = 10", "CHUNK = 15"),)),
-    Change(
-        "09_common_issues",
-        "a source with no floor",
-        (('source = get_preset("source")', 'source = get_preset("source").replace(epsilon_min=0.0)'),),
-    ),
-    Change("09_common_issues", "gap seeds from 20", (("GAP_SEEDS = range(20)", "GAP_SEEDS = range(20, 40)"),)),
-    Change(
-        "09_common_issues",
+        "09a_plateau",
         "every source seed in the ablation",
         (("ABLATION_SEEDS = SOURCE_SEEDS[:2]", "ABLATION_SEEDS = SOURCE_SEEDS"),),
     ),
     Change(
-        "09_common_issues",
+        "09a_plateau",
+        "a source with no floor",
+        (('source = get_preset("source")', 'source = get_preset("source").replace(epsilon_min=0.0)'),),
+    ),
+    Change("09a_plateau", "one source seed", (("SOURCE_SEEDS = (0, 1, 2)", "SOURCE_SEEDS = (0,)"),)),
+    Change(
+        "09a_plateau",
+        "a shorter source run",
+        (('source = get_preset("source")', 'source = get_preset("source").replace(episodes=500)'),),
+    ),
+    Change(
+        "09a_plateau",
+        "the tuned preset as the source",
+        (('source = get_preset("source")', 'source = get_preset("tuned")'),),
+    ),
+    Change(
+        "09a_plateau",
+        "ablation seeds outside the source's, no tie-break variant",
+        (
+            ("ABLATION_SEEDS = SOURCE_SEEDS[:2]", "ABLATION_SEEDS = (3,)"),
+            ('    "random tie-breaks": source.replace(tie_break="random"),\n', ""),
+        ),
+    ),
+    # 09b: its Try it's suggestions (the tuned preset's epsilon floor at 0.1, an alpha floor it never reaches,
+    # another CHUNK, GAP_SEEDS elsewhere, more variance seeds), and changes of our own.
+    Change(
+        "09b_gap_and_variance",
+        "tuned epsilon floor 0.1",
+        (('tuned = get_preset("tuned")', 'tuned = get_preset("tuned").replace(epsilon_min=0.1)'),),
+    ),
+    Change(
+        "09b_gap_and_variance",
+        "tuned alpha floor never reached",
+        (('tuned = get_preset("tuned")', 'tuned = get_preset("tuned").replace(learning_rate_min=0.001)'),),
+    ),
+    Change("09b_gap_and_variance", "chunks of 15", (("CHUNK = 10", "CHUNK = 15"),)),
+    Change("09b_gap_and_variance", "gap seeds from 20", (("GAP_SEEDS = range(20)", "GAP_SEEDS = range(20, 40)"),)),
+    Change(
+        "09b_gap_and_variance",
         "thirty variance seeds",
         (("VARIANCE_SEEDS = tuple(range(10))", "VARIANCE_SEEDS = tuple(range(30))"),),
     ),
     Change(
-        "09_common_issues",
+        "09b_gap_and_variance",
         "one source seed, one variance seed",
         (
             ("SOURCE_SEEDS = (0, 1, 2)", "SOURCE_SEEDS = (0,)"),
@@ -328,7 +413,7 @@ CHANGES = [
         ),
     ),
     Change(
-        "09_common_issues",
+        "09b_gap_and_variance",
         "a shorter source run, no gap seed with both gaps",
         (
             ('source = get_preset("source")', 'source = get_preset("source").replace(episodes=500)'),
@@ -336,20 +421,7 @@ CHANGES = [
         ),
     ),
     Change(
-        "09_common_issues",
-        "the tuned preset as the source",
-        (('source = get_preset("source")', 'source = get_preset("tuned")'),),
-    ),
-    Change(
-        "09_common_issues",
-        "ablation seeds outside the source's, no tie-break variant",
-        (
-            ("ABLATION_SEEDS = SOURCE_SEEDS[:2]", "ABLATION_SEEDS = (3,)"),
-            ('    "random tie-breaks": source.replace(tie_break="random"),\n', ""),
-        ),
-    ),
-    Change(
-        "09_common_issues",
+        "09b_gap_and_variance",
         "half the variance steps",
         (("VARIANCE_STEPS, EVAL_EVERY = 20_000, 500", "VARIANCE_STEPS, EVAL_EVERY = 10_000, 1_000"),),
     ),
@@ -396,11 +468,16 @@ def _run(change: Change, monkeypatch: pytest.MonkeyPatch) -> None:
     nb = nbformat.read(path, as_version=4)
     _apply(nb, change)
     monkeypatch.delenv(STRICT_CLAIMS_VARIABLE, raising=False)  # the kernel starts as a student's does
-    client = NotebookClient(
-        nb, timeout=600, kernel_name="python3", allow_errors=True, resources={"metadata": {"path": str(NOTEBOOKS)}}
-    )
-    start = time.perf_counter()
-    client.execute()
+    with tempfile.TemporaryDirectory() as scratch:
+        folder = NOTEBOOKS
+        if change.own_class:  # a folder of its own, so a student's my_agent.py beside the notebooks is left alone
+            folder = Path(scratch)
+            (folder / AGENT_CLASS_FILE).write_text(reference_source(), encoding="utf-8")
+        client = NotebookClient(
+            nb, timeout=600, kernel_name="python3", allow_errors=True, resources={"metadata": {"path": str(folder)}}
+        )
+        start = time.perf_counter()
+        client.execute()
     seconds = time.perf_counter() - start
 
     problems, notes = [], []
@@ -488,8 +565,15 @@ class TestChanges08a:
 
 
 @pytest.mark.slow
-class TestChanges09:
-    @pytest.mark.parametrize("change", _cases("09_common_issues"))
+class TestChanges09a:
+    @pytest.mark.parametrize("change", _cases("09a_plateau"))
+    def test_runs_to_the_end(self, change, monkeypatch):
+        _run(change, monkeypatch)
+
+
+@pytest.mark.slow
+class TestChanges09b:
+    @pytest.mark.parametrize("change", _cases("09b_gap_and_variance"))
     def test_runs_to_the_end(self, change, monkeypatch):
         _run(change, monkeypatch)
 
