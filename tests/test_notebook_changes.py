@@ -28,6 +28,7 @@ from tests.own_agent import reference_source
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = ROOT / "notebooks"
 ARTIFACTS = ROOT / "test-artifacts" / "notebook-changes"
+SHIPPED_GAMMAS = "GAMMAS = (0.8, 0.9, 0.95, 0.99, 0.995, 0.999, 1.0)"  # 08a's gamma line, as shipped
 
 
 @dataclass(frozen=True)
@@ -277,11 +278,20 @@ CHANGES = [
         "    print(done.stdout)",
         changes_settings=False,
     ),
-    # 08a: its settings block's suggestions (another seed range, half the budget, fewer sweep seeds), and
-    # changes of our own: a budget too small to solve, rarer evaluations with a tiny sweep, a single seed.
+    # 08a: its settings block's suggestions (another seed range, half the budget, fewer sweep seeds, other gammas),
+    # and changes of our own: a budget too small to solve, rarer evaluations with a tiny sweep, a single seed.
     Change("08a_parameter_tuning", "another seed range", (("SEEDS = range(100)", "SEEDS = range(100, 200)"),)),
-    Change("08a_parameter_tuning", "half the budget", (("BUDGET = 100_000", "BUDGET = 50_000"),)),
-    Change("08a_parameter_tuning", "five sweep seeds", (("SWEEP_SEEDS = range(20)", "SWEEP_SEEDS = range(5)"),)),
+    # Each case runs the whole notebook (about a minute), so the gamma list changes ride along with others.
+    Change(
+        "08a_parameter_tuning",
+        "half the budget, gamma 0.5 and 1",
+        (("BUDGET = 100_000", "BUDGET = 50_000"), (SHIPPED_GAMMAS, "GAMMAS = [0.5, 1.0]")),
+    ),
+    Change(
+        "08a_parameter_tuning",
+        "five sweep seeds, another gamma list",
+        (("SWEEP_SEEDS = range(20)", "SWEEP_SEEDS = range(5)"), (SHIPPED_GAMMAS, "GAMMAS = (0.9, 0.97, 0.99)")),
+    ),
     Change(
         "08a_parameter_tuning",
         "tuned with a slower decay",
@@ -290,31 +300,20 @@ CHANGES = [
     Change("08a_parameter_tuning", "a budget too small to solve", (("BUDGET = 100_000", "BUDGET = 1_000"),)),
     Change(
         "08a_parameter_tuning",
-        "rare evaluations, three sweep seeds",
-        (("EVAL_EVERY = 2_000", "EVAL_EVERY = 5_000"), ("SWEEP_SEEDS = range(20)", "SWEEP_SEEDS = range(3)")),
+        "rare evaluations, three sweep seeds, one gamma",
+        (
+            ("EVAL_EVERY = 2_000", "EVAL_EVERY = 5_000"),
+            ("SWEEP_SEEDS = range(20)", "SWEEP_SEEDS = range(3)"),
+            (SHIPPED_GAMMAS, "GAMMAS = (0.99,)"),
+        ),
+        notes=("GAMMAS needs values below 0.99 and of 0.99 or more",),
     ),
     Change(
         "08a_parameter_tuning",
         "one seed, one sweep seed",
         (("SEEDS = range(100)", "SEEDS = range(1)"), ("SWEEP_SEEDS = range(20)", "SWEEP_SEEDS = range(1)")),
     ),
-    # 08a's gamma sweep: another list, one value, only the extremes, and its Try it's other sample of sweep seeds.
-    Change(
-        "08a_parameter_tuning",
-        "another gamma list",
-        (("GAMMAS = (0.8, 0.9, 0.95, 0.99, 0.995, 0.999, 1.0)", "GAMMAS = (0.9, 0.97, 0.99)"),),
-    ),
-    Change(
-        "08a_parameter_tuning",
-        "one gamma",
-        (("GAMMAS = (0.8, 0.9, 0.95, 0.99, 0.995, 0.999, 1.0)", "GAMMAS = (0.99,)"),),
-        notes=("GAMMAS needs values below 0.99 and of 0.99 or more",),
-    ),
-    Change(
-        "08a_parameter_tuning",
-        "gamma 0.5 and 1",
-        (("GAMMAS = (0.8, 0.9, 0.95, 0.99, 0.995, 0.999, 1.0)", "GAMMAS = [0.5, 1.0]"),),
-    ),
+    # Its Try it: another sample of sweep seeds.
     Change(
         "08a_parameter_tuning",
         "another sample of sweep seeds",
