@@ -210,10 +210,10 @@ SOURCE = QLearningConfig(tie_break="first")
 
 #: A setting that solves CartPole-v1. Position and cart velocity get one bin each (they are
 #: ignored); the pole's angle and angular velocity get bins inside where the episode actually
-#: lives. alpha and epsilon start high and decay per episode to small floors, and gamma is close
-#: to 1 so that drifting towards the end of the track, which ends an episode hundreds of steps
-#: later, still costs value. Over 500 seeds (train_agents, notebook 08a) it solved every one
-#: within 100,000 training steps, with a median near 6,000.
+#: lives. alpha and epsilon start high and decay per episode to small floors. Any gamma from 0.99
+#: to 1 does as well (notebook 08a measures it); 0.995 is kept because the course's measured
+#: claims were made with it. Over seeds 0-499 (train_agents, in batches of 100) it solved every
+#: one at some checkpoint within 100,000 training steps, with a median near 6,000.
 TUNED = QLearningConfig(
     bin_layout="uniform",
     bins=(1, 1, 6, 8),
