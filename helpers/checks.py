@@ -41,7 +41,7 @@ from helpers.discretization import Discretizer, create_bins, discretize_state
 from helpers.plotting import moving_average
 from helpers.schedules import ExponentialDecay
 from helpers.statistics import wilson_interval
-from helpers.training import evaluate, make_env, train
+from helpers.training import AGENT_METHODS, evaluate, make_env, train
 
 __all__ = [
     "ExerciseIncomplete",
@@ -1042,7 +1042,7 @@ def check_train_agent(train_agent: Callable[..., Any]) -> str:
 
 
 #: What the agent class of notebook 04's exercise 3 must have, beyond what train needs.
-_CLASS_METHODS = ("choose_action", "update_q_value", "decay_epsilon", "decay_learning_rate")
+_CLASS_METHODS = {**AGENT_METHODS, "decay_learning_rate": "decay_learning_rate(), once after every episode"}
 _CLASS_ATTRIBUTES = ("discretizer", "q_table", "rng", "alpha", "gamma", "epsilon")
 
 
@@ -1050,14 +1050,8 @@ def _make(name: str, agent_class: type, config: Any, seed: int, n_actions: int) 
     """``agent_class(config, rng, n_actions=...)``, with its exceptions turned into one plain line."""
     call = f"{name}(config, rng, n_actions={n_actions})"
     agent = _call(call, agent_class, config, np.random.default_rng(seed), n_actions=n_actions)
-    for method in _CLASS_METHODS:
+    for method, uses in _CLASS_METHODS.items():
         if not callable(getattr(agent, method, None)):
-            uses = {
-                "choose_action": "choose_action(state), the epsilon-greedy action, at every step",
-                "update_q_value": "update_q_value(state, action, reward, next_state, terminated) after every step",
-                "decay_epsilon": "decay_epsilon() once after every episode",
-                "decay_learning_rate": "decay_learning_rate() once after every episode",
-            }[method]
             raise ExerciseIncomplete(f"{name} has no method {method}: train calls {uses}.")
     for attribute in _CLASS_ATTRIBUTES:
         if not hasattr(agent, attribute):
