@@ -6,6 +6,10 @@ the same. numba compiles them to machine code on first use (cached on disk after
 version of the same step needs some forty array operations, each with a fixed cost of about a
 microsecond, which at 100 agents costs more than the environment's own step.
 
+The environment's side is compiled the same way: :func:`cartpole_physics` is Gymnasium's
+``CartPoleVectorEnv.step`` for one cart, the same float64 operations in the same order, and
+``tests/test_vectorized.py`` checks that it gives Gymnasium's numbers.
+
 Schedule codes (one per agent): 0 the original tutorial's decay, 1 exponential decay with a floor, 2 linear
 decay, -1 none (a fixed learning rate).
 """
@@ -18,21 +22,145 @@ from numba import njit
 SOURCE, EXPONENTIAL, LINEAR, NONE = 0, 1, 2, -1
 
 
-@njit(cache=True)
-def rows_of(obs, base, group, start, stop, columns, cuts, strides, out):  # pragma: no cover - compiled
-    """``out[i]``: the table row of env ``i``'s state, ``base[i] + sum_k index_k * stride_k``.
+@njit(cache=True, inline="always")
+def row_of(obs, t, base, g, segments, cuts, strides):  # pragma: no cover - compiled
+    """The table row of observation ``obs[t]``: ``base + sum_k index_k * stride_k``.
 
-    A variable's index is the number of its cut points at or below its value, so the row adds
-    the stride of every cut point the value has reached. Group ``g``'s cut points are
-    ``start[g]:stop[g]`` of ``columns`` (which variable), ``cuts`` and ``strides``.
+    Variable ``k``'s index is the number of its cut points at or below its value; group ``g``
+    keeps those cut points, sorted, at ``cuts[segments[g, k]:segments[g, k + 1]]`` and the
+    variable's stride at ``strides[g, k]``. Counting from the lowest cut point up stops at the
+    first one above the value: about half of them are read, and a variable with one bin (no
+    cut points) costs nothing.
     """
-    for i in range(obs.shape[0]):
-        row = base[i]
-        g = group[i]
-        for j in range(start[g], stop[g]):
-            if obs[i, columns[j]] >= cuts[j]:
-                row += strides[j]
-        out[i] = row
+    row = base
+    for k in range(strides.shape[1]):
+        first = segments[g, k]
+        j = first
+        end = segments[g, k + 1]
+        value = obs[t, k]
+        while j < end and value >= cuts[j]:
+            j += 1
+        row += (j - first) * strides[g, k]
+    return row
+
+
+@njit(cache=True)
+def rows_of(obs, base, group, segments, cuts, strides, out):  # pragma: no cover - compiled
+    """``out[t]``: the table row of observation ``obs[t]``, whose agent's rows start at ``base[t]``."""
+    for t in range(obs.shape[0]):
+        out[t] = row_of(obs, t, base[t], group[t], segments, cuts, strides)
+
+
+@njit(cache=True, inline="always")
+def cartpole_physics(state, i, action, costheta, sintheta, constants):  # pragma: no cover - compiled
+    """One step of cart ``i`` (``state[:, i]``, in place), as Gymnasium's ``CartPoleVectorEnv.step``.
+
+    The same float64 operations in the same order as Gymnasium's NumPy code (Euler integrator),
+    so the floats come out the same; ``costheta`` and ``sintheta`` of the pole angle before the
+    step come from NumPy, as there. ``constants``: the env's time limit and physical constants,
+    in the order unpacked below. Returns whether the step terminated the episode.
+    """
+    # Read one by one: unpacking a slice of the array costs more than the step's arithmetic.
+    gravity, masspole, total_mass, length = constants[1], constants[2], constants[3], constants[4]
+    polemass_length, force_mag, tau = constants[5], constants[6], constants[7]
+    x_threshold, theta_threshold = constants[8], constants[9]
+    x, x_dot, theta, theta_dot = state[0, i], state[1, i], state[2, i], state[3, i]
+    force = force_mag if action > 0.5 else -force_mag  # np.sign(action - 0.5) * force_mag
+    temp = (force + polemass_length * (theta_dot * theta_dot) * sintheta) / total_mass
+    thetaacc = (gravity * sintheta - costheta * temp) / (
+        length * (4.0 / 3.0 - masspole * (costheta * costheta) / total_mass)
+    )
+    xacc = temp - polemass_length * thetaacc * costheta / total_mass
+    x = x + tau * x_dot
+    x_dot = x_dot + tau * xacc
+    theta = theta + tau * theta_dot
+    theta_dot = theta_dot + tau * thetaacc
+    state[0, i], state[1, i], state[2, i], state[3, i] = x, x_dot, theta, theta_dot
+    return x < -x_threshold or x > x_threshold or theta < -theta_threshold or theta > theta_threshold
+
+
+@njit(cache=True)
+def cartpole_step(
+    state, cos, sin, action, steps, prev_done, fresh, constants, obs, reward, terminated, truncated
+):  # pragma: no cover - compiled
+    """Gymnasium's ``CartPoleVectorEnv.step`` (Euler integrator, reward +1), one cart at a time.
+
+    An env whose previous step ended (``prev_done``) takes the next column of ``fresh``, its
+    new start state drawn by the caller from the env's generator, and returns it with reward 0
+    (next-step autoreset). Writes ``state``, ``steps`` and ``prev_done`` in place and the step's
+    results into the last four arrays.
+    """
+    max_steps = constants[0]
+    k = 0
+    for i in range(state.shape[1]):
+        if prev_done[i]:
+            for v in range(4):
+                state[v, i] = fresh[v, k]
+            k += 1
+            steps[i] = 0
+            reward[i] = 0.0
+            terminated[i] = False
+            truncated[i] = False
+        else:
+            terminated[i] = cartpole_physics(state, i, action[i], cos[i], sin[i], constants)
+            steps[i] += 1
+            truncated[i] = steps[i] >= max_steps
+            reward[i] = 1.0
+        prev_done[i] = terminated[i] or truncated[i]
+        for v in range(4):
+            obs[i, v] = np.float32(state[v, i])
+
+
+@njit(cache=True)
+def greedy_cartpole_step(
+    q,
+    rows,
+    live,
+    owner_base,
+    owner_group,
+    tie_random,
+    ties,
+    read,
+    state,
+    cos,
+    sin,
+    steps,
+    constants,
+    obs,
+    returns,
+    finished,
+    segments,
+    cuts,
+    strides,
+):  # pragma: no cover - compiled
+    """One greedy step of the carts ``live``, each in its one evaluation episode (no autoreset).
+
+    Cart ``live[t]`` is in table row ``rows[t]``: it takes the greedy action (a tie is broken
+    by the next unread number of ``ties``, from position ``read``, if its agent breaks ties at
+    random, else goes to action 0, as ``np.argmax``),
+    moves as :func:`cartpole_physics` moves it, earns 1, and ``finished[t]`` says whether its
+    episode ended (terminated, or the time limit). ``rows[t]`` becomes the row of its new
+    observation. ``cos[t]`` and ``sin[t]``: of its pole angle before the step, from NumPy.
+    Returns the position of the next unread number of ``ties``.
+    """
+    max_steps = constants[0]
+    for t in range(live.shape[0]):
+        i = live[t]
+        q0 = q[2 * rows[t]]
+        q1 = q[2 * rows[t] + 1]
+        if q0 == q1 and tie_random[i]:
+            action = 1 if ties[read] >= 0.5 else 0
+            read += 1
+        else:
+            action = 1 if q1 > q0 else 0
+        terminated = cartpole_physics(state, i, action, cos[t], sin[t], constants)
+        steps[i] += 1
+        returns[i] += 1.0
+        finished[t] = terminated or steps[i] >= max_steps
+        for v in range(4):
+            obs[t, v] = np.float32(state[v, i])
+        rows[t] = row_of(obs, t, owner_base[i], owner_group[i], segments, cuts, strides)
+    return read
 
 
 @njit(cache=True)

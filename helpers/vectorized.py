@@ -25,6 +25,12 @@ Three things differ from a single environment:
   forgets still counts as solved. So the final evaluation, after the whole budget, is reported
   beside it (``solved_at_end``, and a row of the printed summary). Evaluation steps are counted
   apart, never as training.
+
+**Speed.** Gymnasium's CartPole vector env spends about forty NumPy calls on each step, which at a
+few hundred carts cost more than all of the agents' work. So ``train_agents`` steps it with a
+compiled copy of its own equations (:class:`_CompiledCartPole`), on the env's own state, counters
+and generator: the same numbers, which the tests compare step by step. The greedy evaluations
+step each cart only until its one episode ends.
 """
 
 from __future__ import annotations
@@ -86,6 +92,131 @@ def make_vector_env(env_id: str, num_envs: int, max_episode_steps: int | None = 
     return gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point", **kwargs)
 
 
+class _CompiledCartPole:
+    """``env.step`` of Gymnasium's CartPole vector env, its equations run as one compiled loop.
+
+    Gymnasium's ``CartPoleVectorEnv.step`` spends about forty NumPy calls on each step (and a
+    check of the actions), which at a few hundred carts cost more than all of the agents' work:
+    in 08a's sweep, 60% of the time. :func:`helpers._kernels.cartpole_step` does the same float64
+    operations in the same order on the env's own state, step counters and generator, so the
+    observations, rewards and flags are the same numbers (``tests/test_vectorized.py`` compares
+    them over thousands of steps, resets and time limits included). Anything else (another env,
+    a wrapper, the other integrator or reward) keeps Gymnasium's own ``step``: see :func:`_stepper`.
+    """
+
+    def __init__(self, env) -> None:
+        self.env = env
+        self.kernels = _compiled()
+        self.constants = np.array([
+            env.max_episode_steps,
+            env.gravity,
+            env.masspole,
+            env.total_mass,
+            env.length,
+            env.polemass_length,
+            env.force_mag,
+            env.tau,
+            env.x_threshold,
+            env.theta_threshold_radians,
+        ])  # fmt: skip
+
+    def __call__(self, action: np.ndarray):
+        e = self.env
+        state = e.state
+        # The new start states of the envs whose episode ended on the previous step, drawn as
+        # Gymnasium draws them (one (4, k) block per step), before the loop that places them.
+        k = int(np.count_nonzero(e.prev_done))
+        fresh = e.np_random.uniform(low=e.low, high=e.high, size=(4, k))
+        n = state.shape[1]
+        obs = np.empty((n, 4), dtype=np.float32)
+        reward = np.empty(n, dtype=np.float32)
+        terminated = np.empty(n, dtype=bool)
+        truncated = np.empty(n, dtype=bool)
+        self.kernels.cartpole_step(
+            state, np.cos(state[2]), np.sin(state[2]), action, e.steps, e.prev_done, fresh, self.constants,
+            obs, reward, terminated, truncated,
+        )  # fmt: skip
+        return obs, reward, terminated, truncated, {}
+
+    def greedy(self, q, rows, live, rows_of: _RowMap, tie_random, ties: _Ties, returns) -> np.ndarray:
+        """One greedy step of the carts ``live``, each in its one evaluation episode (see :func:`_play`):
+        adds their rewards to ``returns``, moves ``rows`` to their new rows, returns which ended."""
+        state = self.env.state
+        theta = state[2, live]
+        n = len(live)
+        finished = np.empty(n, dtype=bool)
+        ties.read = self.kernels.greedy_cartpole_step(
+            q.reshape(-1), rows, live, rows_of.base, rows_of.group, tie_random, ties.ahead(n), ties.read,
+            state, np.cos(theta), np.sin(theta), self.env.steps, self.constants, np.empty((n, 4), dtype=np.float32),
+            returns, finished, rows_of.segments, rows_of.cuts, rows_of.strides,
+        )  # fmt: skip
+        return finished
+
+
+class _GymnasiumStep:
+    """Gymnasium's own ``env.step``, and the greedy evaluation step on it (any other vector env)."""
+
+    def __init__(self, env: gym.vector.VectorEnv) -> None:
+        self.env = env
+
+    def __call__(self, action: np.ndarray):
+        return self.env.step(action)
+
+    def greedy(self, q, rows, live, rows_of: _RowMap, tie_random, ties: _Ties, returns) -> np.ndarray:
+        """As :meth:`_CompiledCartPole.greedy`: the others envs get action 0 and are not read."""
+        q0, q1 = q[rows, 0], q[rows, 1]
+        action = q1 > q0
+        tie = (q1 == q0) & tie_random[live]
+        if tie.any():
+            action[tie] = ties.take(int(tie.sum())) >= 0.5
+        every = np.zeros(self.env.num_envs, dtype=np.int64)
+        every[live] = action
+        obs, reward, terminated, truncated, _ = self.env.step(every)
+        returns[live] += reward[live]
+        rows[:] = rows_of(obs[live], live)
+        return (terminated | truncated)[live]
+
+
+class _Ties:
+    """The uniform numbers that break greedy ties, one generator's stream read in order."""
+
+    def __init__(self, seed: int) -> None:
+        self.generator = np.random.default_rng(seed)
+        self.block = np.zeros(0)
+        self.read = 0
+
+    def ahead(self, n: int) -> np.ndarray:
+        """The block, holding at least ``n`` unread numbers from position ``self.read`` on."""
+        if len(self.block) - self.read < n:
+            # Drawing ahead and reading in order gives the stream random(a), random(b) would.
+            self.block = np.concatenate((self.block[self.read :], self.generator.random(max(n, 4096))))
+            self.read = 0
+        return self.block
+
+    def take(self, n: int) -> np.ndarray:
+        """The next ``n`` numbers."""
+        block = self.ahead(n)
+        self.read += n
+        return block[self.read - n : self.read]
+
+
+def _stepper(env: gym.vector.VectorEnv) -> _CompiledCartPole | _GymnasiumStep:
+    """The compiled copy of ``env.step`` for Gymnasium's CartPole vector env (see above),
+    Gymnasium's own ``env.step`` for any other. Call it after ``env.reset``."""
+    from gymnasium.envs.classic_control.cartpole import CartPoleVectorEnv
+
+    if (
+        type(env) is CartPoleVectorEnv
+        and env.kinematics_integrator == "euler"
+        and not env._sutton_barto_reward
+        and env.state is not None
+        and env.state.dtype == np.float64
+        and env.state.flags.c_contiguous
+    ):
+        return _CompiledCartPole(env)
+    return _GymnasiumStep(env)
+
+
 class _Population:
     """The Q-tables of N agents in one array, and how each agent's observations become rows.
 
@@ -135,33 +266,33 @@ class _Population:
 class _RowMap:
     """Observations of a batch of envs -> the row of the table where each env's agent keeps Q(s, .).
 
-    A state variable's bin index is the number of cut points at or below its value, and the row
-    is ``sum_k index_k * stride_k``: the sum of the strides of all the cut points the values
-    have reached. The compiled loop :func:`helpers._kernels.rows_of` adds them up, with each
-    group's cut points (all variables together) taken from one concatenated array.
+    A state variable's bin index is the number of its cut points at or below its value, and the
+    row is ``base + sum_k index_k * stride_k``. The compiled :func:`helpers._kernels.rows_of`
+    counts them, with every group's cut points in one concatenated array: group ``g``'s cut
+    points of variable ``k`` are ``cuts[segments[g, k]:segments[g, k + 1]]``.
     """
 
     def __init__(self, population: _Population, owners: np.ndarray) -> None:
         self.base = population.offset[owners].astype(np.int64)
         self.group = population.group_of[owners].astype(np.int64)
-        columns, cuts, strides, start, stop = [], [], [], [], []
-        for d in population.groups:
-            start.append(len(cuts))
+        n_vars = len(population.groups[0].cuts)
+        self.segments = np.zeros((len(population.groups), n_vars + 1), dtype=np.int64)
+        self.strides = np.zeros((len(population.groups), n_vars), dtype=np.int64)
+        cuts: list[float] = []
+        for g, d in enumerate(population.groups):
             for k, (c, stride) in enumerate(zip(d.cuts, d.strides, strict=True)):
-                columns += [k] * len(c)
+                self.segments[g, k] = len(cuts)
+                self.strides[g, k] = stride
                 cuts += c.tolist()
-                strides += [stride] * len(c)
-            stop.append(len(cuts))
-        self.columns = np.array(columns, dtype=np.int64)
+            self.segments[g, n_vars] = len(cuts)
         self.cuts = np.array(cuts, dtype=np.float64)
-        self.strides = np.array(strides, dtype=np.int64)
-        self.start = np.array(start, dtype=np.int64)
-        self.stop = np.array(stop, dtype=np.int64)
         self._rows_of = _compiled().rows_of
 
-    def __call__(self, obs: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
-        out = np.empty(len(self.base), dtype=np.int64) if out is None else out
-        self._rows_of(obs, self.base, self.group, self.start, self.stop, self.columns, self.cuts, self.strides, out)
+    def __call__(self, obs: np.ndarray, live: np.ndarray | None = None, out: np.ndarray | None = None) -> np.ndarray:
+        """Rows of every env's observation, or with ``live`` of the observations of envs ``live``."""
+        base, group = (self.base, self.group) if live is None else (self.base[live], self.group[live])
+        out = np.empty(len(base), dtype=np.int64) if out is None else out
+        self._rows_of(obs, base, group, self.segments, self.cuts, self.strides, out)
         return out
 
 
@@ -400,6 +531,7 @@ def train_agents(
     evaluation_time = 0.0
     start = time.perf_counter()
     obs, _ = env.reset(seed=seeds[0])
+    step = _stepper(env)
     rows = rows_of(obs)
     vector_step = 0
     within = n
@@ -408,7 +540,7 @@ def train_agents(
             # Choose (an agent in the autoreset step draws nothing: the env ignores its action),
             # step every env, and learn from the real transitions of agents within budget.
             kernels.choose(q_flat, rows, uniforms_flat, read, acting, eps, population.tie_random, action)
-            obs, reward, terminated, truncated, _ = env.step(action)
+            obs, reward, terminated, truncated, _ = step(action)
             rows_of(obs, out=next_rows)
             count, within = kernels.learn(
                 q_flat,
@@ -580,6 +712,9 @@ def _play(
 ) -> tuple[np.ndarray, np.ndarray, int]:
     """One greedy episode per env, ``episodes`` envs per agent, on one vector env.
 
+    The start states are those of ``env.reset(seed=seed)``. An env is stepped until its one
+    episode ends and then left alone, so the steps counted are the episodes' own.
+
     ``shortfall`` (one per agent, updated in place) is how far the agent's finished episodes
     fell short of the step limit so far; with ``early_exit`` an agent is dropped once it
     exceeds ``allowed``. Returns ``(returns (agents, episodes), failed per agent, env steps)``.
@@ -590,32 +725,26 @@ def _play(
     owner = np.repeat(np.arange(m), episodes)
     rows_of = population.rows_for(agents[owner])
     tie_random = population.tie_random[agents[owner]]
-    ties = np.random.default_rng(seed)
-    q_pairs = population.q.view(np.complex128).reshape(-1)  # Q(s, 0) + i Q(s, 1): a row in one gather
+    ties = _Ties(seed)
     returns = np.zeros(m * episodes)
-    running = np.ones(m * episodes, dtype=bool)
     failed = shortfall > allowed
     env_steps = 0
     try:
         obs, _ = env.reset(seed=seed)
-        while running.any():
-            now = q_pairs[rows_of(obs)]
-            q0, q1 = now.real, now.imag
-            action = q1 > q0
-            tie = (q1 == q0) & tie_random
-            if tie.any():
-                action[tie] = ties.random(int(tie.sum())) >= 0.5
-            obs, reward, terminated, truncated, _ = env.step(action.view(np.int8))
-            env_steps += m * episodes
-            returns += reward * running
-            finished = (terminated | truncated) & running
+        step = _stepper(env)
+        live = np.arange(m * episodes)  # the envs still in their episode; only these are stepped
+        rows = rows_of(obs)
+        while len(live):
+            finished = step.greedy(population.q, rows, live, rows_of, tie_random, ties, returns)
+            env_steps += len(live)
             if finished.any():
-                running &= ~finished
+                keep = ~finished
                 if early_exit:
-                    which = np.flatnonzero(finished)
+                    which = live[finished]
                     shortfall += np.bincount(owner[which], weights=limit - returns[which], minlength=m)
                     failed = shortfall > allowed
-                    running &= ~failed[owner]
+                    keep &= ~failed[owner[live]]
+                live, rows = live[keep], rows[keep]
     finally:
         env.close()
     return returns.reshape(m, episodes), failed, env_steps

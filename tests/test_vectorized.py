@@ -1,6 +1,7 @@
 """The vectorized trainer: same algorithm as train(), autoreset handled, steps to solve, bad input."""
 
 import math
+from unittest import mock
 
 import numpy as np
 import pytest
@@ -14,8 +15,9 @@ from helpers import (
     make_vector_env,
     train,
     train_agents,
+    vectorized,
 )
-from helpers.vectorized import _evaluate, _Population
+from helpers.vectorized import _CompiledCartPole, _evaluate, _GymnasiumStep, _Population, _stepper
 
 
 def single_agent_run(config, seed, episodes):
@@ -157,6 +159,50 @@ def test_the_result_is_a_multi_seed_result():
     assert isinstance(result, MultiSeedResult)
     assert result.final_returns.shape == (1, 3)
     assert math.isfinite(result.wall_time_s)
+
+
+@pytest.mark.parametrize(("n", "limit", "seed"), [(1, 500, 0), (7, 20, 3), (300, 500, 5)])
+def test_the_compiled_cartpole_step_gives_gymnasiums_numbers(n, limit, seed):
+    # Random actions for 3,000 steps: falls, time limits (20 steps) and autoresets all happen.
+    ours, theirs = make_vector_env("CartPole-v1", n, limit), make_vector_env("CartPole-v1", n, limit)
+    ours.reset(seed=seed)
+    theirs.reset(seed=seed)
+    step = _stepper(ours)
+    assert isinstance(step, _CompiledCartPole)
+    rng = np.random.default_rng(seed)
+    ended = 0
+    for t in range(3000):
+        action = rng.integers(0, 2, n)
+        mine, gymnasiums = step(action), theirs.step(action)
+        for name, a, b in zip(("obs", "reward", "terminated", "truncated"), mine[:4], gymnasiums[:4], strict=True):
+            assert a.dtype == b.dtype and a.shape == b.shape, (t, name)
+            np.testing.assert_array_equal(a, b, err_msg=f"step {t}: {name}")
+        ended += int(gymnasiums[2].sum() + gymnasiums[3].sum())
+    np.testing.assert_array_equal(ours.unwrapped.state, theirs.unwrapped.state)
+    assert ended > n  # every env ended episodes, so the resets were compared too
+
+
+def test_other_integrators_keep_gymnasiums_own_step():
+    import gymnasium as gym
+
+    env = gym.make_vec("CartPole-v1", num_envs=3, vectorization_mode="vector_entry_point")
+    env.unwrapped.kinematics_integrator = "semi-implicit euler"
+    env.reset(seed=0)
+    assert isinstance(_stepper(env), _GymnasiumStep)
+
+
+def test_the_compiled_greedy_evaluation_plays_gymnasiums_episodes():
+    # Agents that tie often (random tie-breaks, untrained rows) and agents that solve.
+    tuned, source = get_preset("tuned"), get_preset("source").replace(tie_break="random", max_steps=500)
+    result = train_agents([tuned] * 4 + [source] * 4, [0, 1, 2, 3] * 2, training_steps=4000, eval_every=None)
+    population = _Population.of(result)
+    agents = np.arange(8)
+    compiled = _evaluate(population, agents, "CartPole-v1", 50, 7, 475.0, early_exit=False)
+    with mock.patch.object(vectorized, "_stepper", _GymnasiumStep):
+        gymnasiums = _evaluate(population, agents, "CartPole-v1", 50, 7, 475.0, early_exit=False)
+    np.testing.assert_array_equal(compiled[1], gymnasiums[1])
+    assert compiled[2] == gymnasiums[2]
+    assert len(np.unique(compiled[1])) > 10  # short and long episodes: the comparison means something
 
 
 def test_make_vector_env_gives_gymnasiums_numpy_cartpole():
