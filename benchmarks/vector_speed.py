@@ -80,6 +80,14 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="throughput only")
     args = parser.parse_args()
 
+    from helpers.vectorized import _libm_matches_numpy
+
+    path = (
+        "the whole loop compiled"
+        if _libm_matches_numpy()
+        else "one vector step at a time (math.cos is not np.cos here)"
+    )
+    print(f"train_agents on this machine: {path}")
     print("Throughput in agent-steps per second (median of interleaved repeats)")
     print(f"{'agents':>7} {'bare, sample()':>15} {'bare, integers':>15} {'train_agents':>13} {'ratios':>12}")
     for n, steps in ((100, 20_000), (1000, 4_000)):

@@ -16,6 +16,8 @@ decay, -1 none (a fixed learning rate).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
@@ -140,8 +142,8 @@ def greedy_cartpole_step(
     random, else goes to action 0, as ``np.argmax``),
     moves as :func:`cartpole_physics` moves it, earns 1, and ``finished[t]`` says whether its
     episode ended (terminated, or the time limit). ``rows[t]`` becomes the row of its new
-    observation. ``cos[t]`` and ``sin[t]``: of its pole angle before the step, from NumPy.
-    Returns the position of the next unread number of ``ties``.
+    observation. ``cos[t]`` and ``sin[t]``: of its pole angle before the step, from NumPy
+    (empty arrays: from ``math``). Returns the position of the next unread number of ``ties``.
     """
     max_steps = constants[0]
     for t in range(live.shape[0]):
@@ -153,7 +155,11 @@ def greedy_cartpole_step(
             read += 1
         else:
             action = 1 if q1 > q0 else 0
-        terminated = cartpole_physics(state, i, action, cos[t], sin[t], constants)
+        if cos.shape[0]:
+            terminated = cartpole_physics(state, i, action, cos[t], sin[t], constants)
+        else:  # no angles given: math's, which give NumPy's numbers here (see train_cartpole)
+            theta = state[2, i]
+            terminated = cartpole_physics(state, i, action, math.cos(theta), math.sin(theta), constants)
         steps[i] += 1
         returns[i] += 1.0
         finished[t] = terminated or steps[i] >= max_steps
@@ -274,3 +280,138 @@ def schedule_codes(schedules: list) -> tuple[np.ndarray, np.ndarray, np.ndarray]
         elif s is not None:
             raise TypeError(f"unknown schedule {s!r}")
     return kind, a, b
+
+
+@njit(cache=True)
+def train_cartpole(
+    steps_left,
+    q,
+    rows,
+    uniforms,
+    read,
+    acting,
+    eps,
+    tie_random,
+    state,
+    env_steps,
+    prev_done,
+    fresh,
+    fresh_read,
+    constants,
+    segments,
+    cuts,
+    strides,
+    base,
+    group,
+    budget,
+    steps,
+    total_return,
+    alpha,
+    gamma,
+    eps_kind,
+    eps_a,
+    eps_b,
+    alpha_kind,
+    alpha_a,
+    alpha_b,
+    log_who,
+    log_total,
+    log_steps,
+):  # pragma: no cover - compiled
+    """Up to ``steps_left`` vector steps of Q-learning on CartPole, all in compiled code.
+
+    Each vector step is what ``train_agents`` does with Gymnasium's env: :func:`choose`, the
+    env's step (:func:`cartpole_physics`, with next-step autoreset), the rows of the new
+    observations, and :func:`learn`, agent by agent. ``cos`` and ``sin`` come from ``math``,
+    which ``train_agents`` uses only where they give NumPy's numbers (see ``_libm_matches_numpy``).
+
+    The env's autoreset draws ``uniform(low, high, size=(4, k))`` from its generator: here the
+    ``k`` new start states of a step take ``4 * k`` numbers of ``fresh`` (that generator's
+    ``random()`` stream, drawn ahead) from ``fresh_read`` on, variable by variable, as NumPy
+    fills a (4, k) array. Ended episodes are logged as (agent, running total return, training
+    steps) in the ``log_*`` arrays. Stops early when ``fresh`` or the log could run out, or when
+    no agent is within budget. Returns ``(vector steps done, position in fresh, episodes logged,
+    agents within budget)``.
+    """
+    n = rows.shape[0]
+    max_steps = constants[0]
+    low, high = constants[10], constants[11]
+    obs = np.empty((1, 4), dtype=np.float32)
+    logged = 0
+    within = n
+    done_steps = 0
+    while done_steps < steps_left and within > 0:
+        k = 0
+        for i in range(n):
+            k += prev_done[i]
+        if fresh_read + 4 * k > fresh.shape[0] or logged + n > log_who.shape[0]:
+            break
+        j = 0  # the j-th env to reset in this step
+        within = 0
+        for i in range(n):
+            # The agent chooses (an agent whose env is in the autoreset step draws nothing).
+            action = 0
+            if acting[i]:
+                u = uniforms[read[i]]
+                v = uniforms[read[i] + 1]
+                read[i] += 2
+                q0 = q[2 * rows[i]]
+                q1 = q[2 * rows[i] + 1]
+                if u < eps[i] or (q0 == q1 and tie_random[i]):
+                    action = 1 if v >= 0.5 else 0
+                else:
+                    action = 1 if q1 > q0 else 0
+            # The env steps (or autoresets) cart i.
+            if prev_done[i]:
+                for var in range(4):
+                    state[var, i] = low + (high - low) * fresh[fresh_read + var * k + j]
+                j += 1
+                env_steps[i] = 0
+                reward, terminated, truncated = 0.0, False, False
+            else:
+                theta = state[2, i]
+                terminated = cartpole_physics(state, i, action, math.cos(theta), math.sin(theta), constants)
+                env_steps[i] += 1
+                truncated = env_steps[i] >= max_steps
+                reward = 1.0
+            prev_done[i] = terminated or truncated
+            for var in range(4):
+                obs[0, var] = np.float32(state[var, i])
+            next_row = row_of(obs, 0, base[i], group[i], segments, cuts, strides)
+            # The agent learns, as learn() does.
+            active = steps[i] < budget
+            if acting[i] and active:
+                cell = 2 * rows[i] + action
+                old = q[cell]
+                if terminated:
+                    target = reward
+                else:
+                    a = q[2 * next_row]
+                    b = q[2 * next_row + 1]
+                    target = reward + gamma[i] * (a if a >= b else b)
+                q[cell] = old + alpha[i] * (target - old)
+                steps[i] += 1
+            total_return[i] += reward
+            done = terminated or truncated
+            acting[i] = not done
+            if done and active:
+                log_who[logged] = i
+                log_total[logged] = total_return[i]
+                log_steps[logged] = steps[i]
+                logged += 1
+                eps[i] = _schedule(eps[i], eps_kind[i], eps_a[i], eps_b[i])
+                alpha[i] = _schedule(alpha[i], alpha_kind[i], alpha_a[i], alpha_b[i])
+            if steps[i] < budget:
+                within += 1
+            rows[i] = next_row
+        fresh_read += 4 * k
+        done_steps += 1
+    return done_steps, fresh_read, logged, within
+
+
+@njit(cache=True)
+def cos_sin(x, cos, sin):  # pragma: no cover - compiled
+    """``math.cos`` and ``math.sin`` of every ``x``, compiled: to compare with NumPy's."""
+    for i in range(x.shape[0]):
+        cos[i] = math.cos(x[i])
+        sin[i] = math.sin(x[i])

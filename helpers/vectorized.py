@@ -36,6 +36,7 @@ step each cart only until its one episode ends.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import numbers
 import time
@@ -118,7 +119,10 @@ class _CompiledCartPole:
             env.tau,
             env.x_threshold,
             env.theta_threshold_radians,
+            env.low,  # the autoreset's start states: uniform(low, high)
+            env.high,
         ])  # fmt: skip
+        self.no_angles = np.zeros(0)
 
     def __call__(self, action: np.ndarray):
         e = self.env
@@ -142,12 +146,16 @@ class _CompiledCartPole:
         """One greedy step of the carts ``live``, each in its one evaluation episode (see :func:`_play`):
         adds their rewards to ``returns``, moves ``rows`` to their new rows, returns which ended."""
         state = self.env.state
-        theta = state[2, live]
         n = len(live)
+        if _libm_matches_numpy():
+            cos = sin = self.no_angles  # the kernel takes math's, which are NumPy's here
+        else:
+            theta = state[2, live]
+            cos, sin = np.cos(theta), np.sin(theta)
         finished = np.empty(n, dtype=bool)
         ties.read = self.kernels.greedy_cartpole_step(
             q.reshape(-1), rows, live, rows_of.base, rows_of.group, tie_random, ties.ahead(n), ties.read,
-            state, np.cos(theta), np.sin(theta), self.env.steps, self.constants, np.empty((n, 4), dtype=np.float32),
+            state, cos, sin, self.env.steps, self.constants, np.empty((n, 4), dtype=np.float32),
             returns, finished, rows_of.segments, rows_of.cuts, rows_of.strides,
         )  # fmt: skip
         return finished
@@ -215,6 +223,23 @@ def _stepper(env: gym.vector.VectorEnv) -> _CompiledCartPole | _GymnasiumStep:
     ):
         return _CompiledCartPole(env)
     return _GymnasiumStep(env)
+
+
+@functools.cache
+def _libm_matches_numpy() -> bool:
+    """Whether compiled ``math.cos``/``math.sin`` give NumPy's ``np.cos``/``np.sin`` numbers here.
+
+    Both call the platform's maths library on the machines this course was measured on, so the
+    whole training loop can run compiled and still give Gymnasium's floats. A NumPy built with
+    its own vectorized cosine would differ in the last bit for many of these angles; then
+    ``train_agents`` takes one vector step at a time, with NumPy's cosines (slower, the same
+    numbers). ``benchmarks/vector_speed.py`` prints which way this machine goes.
+    """
+    rng = np.random.default_rng(0)
+    angles = np.concatenate((rng.uniform(-0.3, 0.3, 20_000), rng.uniform(-4.0, 4.0, 5_000)))
+    cos, sin = np.empty_like(angles), np.empty_like(angles)
+    _compiled().cos_sin(angles, cos, sin)
+    return bool(np.array_equal(cos, np.cos(angles)) and np.array_equal(sin, np.sin(angles)))
 
 
 class _Population:
@@ -535,43 +560,72 @@ def train_agents(
     rows = rows_of(obs)
     vector_step = 0
     within = n
+    compiled = isinstance(step, _CompiledCartPole) and _libm_matches_numpy()
+    if compiled:
+        # The whole loop in compiled code, a chunk of vector steps at a time (up to the next
+        # refill, evaluation or progress update), with the env's autoreset numbers drawn ahead
+        # and the ended episodes logged into buffers.
+        fresh, fresh_read = env.np_random.random(4 * n * 256), 0
+        log_who = np.empty(64 * n, dtype=np.int64)
+        log_total, log_steps = np.empty(64 * n), np.empty(64 * n, dtype=np.int64)
     try:
         while within:
-            # Choose (an agent in the autoreset step draws nothing: the env ignores its action),
-            # step every env, and learn from the real transitions of agents within budget.
-            kernels.choose(q_flat, rows, uniforms_flat, read, acting, eps, population.tie_random, action)
-            obs, reward, terminated, truncated, _ = step(action)
-            rows_of(obs, out=next_rows)
-            count, within = kernels.learn(
-                q_flat,
-                rows,
-                next_rows,
-                action,
-                reward,
-                terminated,
-                truncated,
-                acting,
-                training_steps,
-                steps,
-                total_return,
-                alpha,
-                gamma,
-                eps,
-                eps_kind,
-                eps_a,
-                eps_b,
-                alpha_kind,
-                alpha_a,
-                alpha_b,
-                ended,
-            )
-            if count:
-                who = ended[:count].copy()
-                logs.append((who, total_return[who], steps[who]))
-            rows, next_rows = next_rows, rows
-            vector_step += 1
+            if compiled:
+                chunk = _BLOCK // 2 - 1 - since_refill
+                if eval_every is not None:
+                    chunk = min(chunk, eval_every - vector_step % eval_every)
+                if bar is not None:
+                    chunk = min(chunk, 500 - vector_step % 500)
+                done, fresh_read, count, within = kernels.train_cartpole(
+                    chunk, q_flat, rows, uniforms_flat, read, acting, eps, population.tie_random,
+                    env.state, env.steps, env.prev_done, fresh, fresh_read, step.constants,
+                    rows_of.segments, rows_of.cuts, rows_of.strides, rows_of.base, rows_of.group,
+                    training_steps, steps, total_return, alpha, gamma,
+                    eps_kind, eps_a, eps_b, alpha_kind, alpha_a, alpha_b, log_who, log_total, log_steps,
+                )  # fmt: skip
+                if count:
+                    logs.append((log_who[:count].copy(), log_total[:count].copy(), log_steps[:count].copy()))
+                if len(fresh) - fresh_read < 4 * n:
+                    fresh, fresh_read = np.concatenate((fresh[fresh_read:], env.np_random.random(4 * n * 256))), 0
+                vector_step += done
+                since_refill += done
+            else:
+                # Choose (an agent in the autoreset step draws nothing: the env ignores its
+                # action), step every env, and learn from the real transitions of agents
+                # within budget.
+                kernels.choose(q_flat, rows, uniforms_flat, read, acting, eps, population.tie_random, action)
+                obs, reward, terminated, truncated, _ = step(action)
+                rows_of(obs, out=next_rows)
+                count, within = kernels.learn(
+                    q_flat,
+                    rows,
+                    next_rows,
+                    action,
+                    reward,
+                    terminated,
+                    truncated,
+                    acting,
+                    training_steps,
+                    steps,
+                    total_return,
+                    alpha,
+                    gamma,
+                    eps,
+                    eps_kind,
+                    eps_a,
+                    eps_b,
+                    alpha_kind,
+                    alpha_a,
+                    alpha_b,
+                    ended,
+                )
+                if count:
+                    who = ended[:count].copy()
+                    logs.append((who, total_return[who], steps[who]))
+                rows, next_rows = next_rows, rows
+                vector_step += 1
+                since_refill += 1
 
-            since_refill += 1
             if since_refill == _BLOCK // 2 - 1:  # the next decision would run past a block
                 _refill(uniforms, read, generators)
                 since_refill = 0

@@ -182,6 +182,25 @@ def test_the_compiled_cartpole_step_gives_gymnasiums_numbers(n, limit, seed):
     assert ended > n  # every env ended episodes, so the resets were compared too
 
 
+def test_the_compiled_training_loop_gives_the_numbers_of_gymnasiums_env():
+    # Both kinds of tie-breaks, evaluations along the way, and a budget that ends mid-episode.
+    source = get_preset("source").replace(tie_break="random", max_steps=500)
+    configs, seeds = [get_preset("tuned")] * 4 + [source] * 4, [0, 1, 2, 3] * 2
+    runs = {"compiled loop": train_agents(configs, seeds, training_steps=25_000, eval_every=2000)}
+    with mock.patch.object(vectorized, "_libm_matches_numpy", lambda: False):  # a step at a time, NumPy's cosines
+        runs["compiled steps"] = train_agents(configs, seeds, training_steps=25_000, eval_every=2000)
+        with mock.patch.object(vectorized, "_stepper", _GymnasiumStep):  # Gymnasium's own env.step
+            runs["gymnasium"] = train_agents(configs, seeds, training_steps=25_000, eval_every=2000)
+    theirs = runs.pop("gymnasium")
+    for path, ours in runs.items():
+        for name in ("q_tables", "episode_returns", "episode_end_steps"):
+            for i, (a, b) in enumerate(zip(getattr(ours, name), getattr(theirs, name), strict=True)):
+                np.testing.assert_array_equal(a, b, err_msg=f"{path}: {name} of agent {i}")
+        np.testing.assert_array_equal(ours.steps_to_solve, theirs.steps_to_solve, err_msg=path)
+        np.testing.assert_array_equal(ours.final_returns, theirs.final_returns, err_msg=path)
+    assert np.isfinite(theirs.steps_to_solve).any() and sum(len(r) for r in theirs.episode_returns) > 500
+
+
 def test_other_integrators_keep_gymnasiums_own_step():
     import gymnasium as gym
 
