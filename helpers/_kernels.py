@@ -228,17 +228,21 @@ def learn(
     alpha_a,
     alpha_b,
     ended,
+    episodes,
+    episode_budget,
 ):  # pragma: no cover - compiled
     """The Q-learning update for every acting agent within its budget, then the episode ends.
 
     Bootstraps unless ``terminated``. An agent whose episode ended is written into ``ended``
-    (its epsilon and alpha decay), and is marked as not acting for the next step, the vector
-    env's autoreset step. Returns ``(agents whose episode ended, agents still within budget)``.
+    (its epsilon and alpha decay, its count of ``episodes`` goes up), and is marked as not acting
+    for the next step, the vector env's autoreset step. An agent is within budget while it has
+    taken fewer than ``budget`` steps and finished fewer than ``episode_budget`` episodes.
+    Returns ``(agents whose episode ended, agents still within budget)``.
     """
     count = 0
     within = 0
     for i in range(rows.shape[0]):
-        active = steps[i] < budget
+        active = steps[i] < budget and episodes[i] < episode_budget
         if acting[i] and active:
             cell = 2 * rows[i] + action[i]
             old = q[cell]
@@ -256,9 +260,10 @@ def learn(
         if done and active:
             ended[count] = i
             count += 1
+            episodes[i] += 1
             eps[i] = _schedule(eps[i], eps_kind[i], eps_a[i], eps_b[i])
             alpha[i] = _schedule(alpha[i], alpha_kind[i], alpha_a[i], alpha_b[i])
-        if steps[i] < budget:
+        if steps[i] < budget and episodes[i] < episode_budget:
             within += 1
     return count, within
 
@@ -317,6 +322,9 @@ def train_cartpole(
     log_who,
     log_total,
     log_steps,
+    log_terminated,
+    episodes,
+    episode_budget,
 ):  # pragma: no cover - compiled
     """Up to ``steps_left`` vector steps of Q-learning on CartPole, all in compiled code.
 
@@ -329,9 +337,9 @@ def train_cartpole(
     ``k`` new start states of a step take ``4 * k`` numbers of ``fresh`` (that generator's
     ``random()`` stream, drawn ahead) from ``fresh_read`` on, variable by variable, as NumPy
     fills a (4, k) array. Ended episodes are logged as (agent, running total return, training
-    steps) in the ``log_*`` arrays. Stops early when ``fresh`` or the log could run out, or when
-    no agent is within budget. Returns ``(vector steps done, position in fresh, episodes logged,
-    agents within budget)``.
+    steps, terminated) in the ``log_*`` arrays; the budgets are those of :func:`learn`. Stops
+    early when ``fresh`` or the log could run out, or when no agent is within budget. Returns
+    ``(vector steps done, position in fresh, episodes logged, agents within budget)``.
     """
     n = rows.shape[0]
     max_steps = constants[0]
@@ -379,7 +387,7 @@ def train_cartpole(
                 obs[0, var] = np.float32(state[var, i])
             next_row = row_of(obs, 0, base[i], group[i], segments, cuts, strides)
             # The agent learns, as learn() does.
-            active = steps[i] < budget
+            active = steps[i] < budget and episodes[i] < episode_budget
             if acting[i] and active:
                 cell = 2 * rows[i] + action
                 old = q[cell]
@@ -398,10 +406,12 @@ def train_cartpole(
                 log_who[logged] = i
                 log_total[logged] = total_return[i]
                 log_steps[logged] = steps[i]
+                log_terminated[logged] = terminated
                 logged += 1
+                episodes[i] += 1
                 eps[i] = _schedule(eps[i], eps_kind[i], eps_a[i], eps_b[i])
                 alpha[i] = _schedule(alpha[i], alpha_kind[i], alpha_a[i], alpha_b[i])
-            if steps[i] < budget:
+            if steps[i] < budget and episodes[i] < episode_budget:
                 within += 1
             rows[i] = next_row
         fresh_read += 4 * k

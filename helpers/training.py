@@ -565,10 +565,16 @@ def run_experiment(
 
     ``agent_class``, if given, builds the agent instead of ``config.make_agent``:
     ``agent_class(config, rng, n_actions=...)``, the signature of notebook 04's exercise 3.
+
+    The course's own agent on CartPole (no ``agent_class``, no ``rng``) trains on the compiled
+    loop of :func:`helpers.train_agents` (notebook 08a), several times faster than :func:`train`
+    and with ``train``'s numbers: the same episodes, Q-table, schedules and random stream, which
+    ``tests/test_training.py`` checks field by field. Any other agent runs :func:`train` itself.
     """
     if not isinstance(config, QLearningConfig):
         raise TypeError(f"config must be a QLearningConfig (e.g. get_preset('tuned')), got {type(config).__name__}.")
     seed = check_seed("seed", seed)
+    rng_given = rng
     rng = np.random.default_rng(seed) if rng is None else check_rng(rng)
     env = make_env(config.env_id)
     try:
@@ -579,7 +585,16 @@ def run_experiment(
             agent = agent_class(config, rng, n_actions=n_actions)
         else:
             raise TypeError(f"agent_class must be a class such as MyAgent, got {agent_class!r:.60}.")
-        training = train(env, agent, episodes=config.episodes, seed=seed, max_steps=config.max_steps, progress=progress)
+        training = None
+        if agent_class is None and rng_given is None:
+            from helpers.vectorized import _train_single  # numba is loaded only when it is used
+
+            # The course's own agent on CartPole: the compiled loop, train's numbers (see there).
+            training = _train_single(config, seed, agent, progress=progress)
+        if training is None:
+            training = train(
+                env, agent, episodes=config.episodes, seed=seed, max_steps=config.max_steps, progress=progress
+            )
         evaluation = evaluate(
             env, agent, episodes=config.eval_episodes, seed=seed + EVALUATION_SEED_OFFSET, progress=progress
         )

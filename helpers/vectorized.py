@@ -51,7 +51,7 @@ from helpers.agent import QLearningAgent
 from helpers.config import QLearningConfig
 from helpers.discretization import Discretizer
 from helpers.statistics import SeedStatistics, seed_statistics
-from helpers.training import EVALUATION_SEED_OFFSET, _progress_bar, _threshold
+from helpers.training import EVALUATION_SEED_OFFSET, TrainingResult, _progress_bar, _threshold
 
 __all__ = ["MultiSeedResult", "evaluate_agents", "make_vector_env", "train_agents"]
 
@@ -509,6 +509,32 @@ def train_agents(
         eval_every = check_int("eval_every", eval_every, minimum=1)
     eval_episodes = check_int("eval_episodes", eval_episodes, minimum=1)
     progress = check_flag("progress", progress)
+    result, _ = _train(configs, seeds, training_steps, None, eval_every, eval_episodes, progress, True)
+    return result
+
+
+@dataclass(frozen=True)
+class _Ends:
+    """What :func:`_train` knows beside its :class:`MultiSeedResult`, for :func:`train_one`."""
+
+    terminated: tuple[np.ndarray, ...]  # per agent, per episode: ended by termination
+    epsilon: np.ndarray  # each agent's epsilon and learning rate at the end of training
+    alpha: np.ndarray
+
+
+def _train(
+    configs: list[QLearningConfig],
+    seeds: list[int],
+    training_steps: int,
+    episode_budget: int | None,
+    eval_every: int | None,
+    eval_episodes: int,
+    progress: bool,
+    final_evaluation: bool,
+) -> tuple[MultiSeedResult, _Ends]:
+    """The loop of :func:`train_agents` on checked arguments; also stops an agent after
+    ``episode_budget`` episodes, and without ``final_evaluation`` leaves the final returns empty."""
+    n = len(seeds)
     first = configs[0]
     spec = gym.spec(first.env_id) if first.env_id in gym.registry else None
     limit = spec.max_episode_steps if spec is not None and spec.max_episode_steps else None
@@ -552,7 +578,12 @@ def train_agents(
     action = np.zeros(n, dtype=np.int64)
     next_rows = np.empty(n, dtype=np.int64)
     ended = np.empty(n, dtype=np.int64)
-    bar = _progress_bar(training_steps, "training (steps per agent)", progress, unit="step")
+    episodes = np.zeros(n, dtype=np.int64)  # finished training episodes per agent
+    episode_limit = np.iinfo(np.int64).max if episode_budget is None else episode_budget
+    if episode_budget is None:
+        bar = _progress_bar(training_steps, "training (steps per agent)", progress, unit="step")
+    else:
+        bar = _progress_bar(episode_budget, "training", progress)
     evaluation_time = 0.0
     start = time.perf_counter()
     obs, _ = env.reset(seed=seeds[0])
@@ -568,6 +599,7 @@ def train_agents(
         fresh, fresh_read = env.np_random.random(4 * n * 256), 0
         log_who = np.empty(64 * n, dtype=np.int64)
         log_total, log_steps = np.empty(64 * n), np.empty(64 * n, dtype=np.int64)
+        log_terminated = np.empty(64 * n, dtype=bool)
     try:
         while within:
             if compiled:
@@ -582,9 +614,10 @@ def train_agents(
                     rows_of.segments, rows_of.cuts, rows_of.strides, rows_of.base, rows_of.group,
                     training_steps, steps, total_return, alpha, gamma,
                     eps_kind, eps_a, eps_b, alpha_kind, alpha_a, alpha_b, log_who, log_total, log_steps,
+                    log_terminated, episodes, episode_limit,
                 )  # fmt: skip
                 if count:
-                    logs.append((log_who[:count].copy(), log_total[:count].copy(), log_steps[:count].copy()))
+                    logs.append(tuple(log[:count].copy() for log in (log_who, log_total, log_steps, log_terminated)))
                 if len(fresh) - fresh_read < 4 * n:
                     fresh, fresh_read = np.concatenate((fresh[fresh_read:], env.np_random.random(4 * n * 256))), 0
                 vector_step += done
@@ -618,10 +651,12 @@ def train_agents(
                     alpha_a,
                     alpha_b,
                     ended,
+                    episodes,
+                    episode_limit,
                 )
                 if count:
                     who = ended[:count].copy()
-                    logs.append((who, total_return[who], steps[who]))
+                    logs.append((who, total_return[who], steps[who], terminated[who]))
                 rows, next_rows = next_rows, rows
                 vector_step += 1
                 since_refill += 1
@@ -630,7 +665,7 @@ def train_agents(
                 _refill(uniforms, read, generators)
                 since_refill = 0
             if bar is not None and vector_step % 500 == 0:
-                bar.update(int(steps.min()) - bar.n)
+                bar.update(int(steps.min() if episode_budget is None else episodes.min()) - bar.n)
             if eval_every is not None and vector_step % eval_every == 0:
                 todo = np.flatnonzero(~np.isfinite(steps_to_solve))
                 if len(todo):
@@ -645,25 +680,27 @@ def train_agents(
                     evaluations += 1
                     evaluation_steps += env_steps
                     evaluation_time += time.perf_counter() - began
-        # The final evaluation, complete for every agent: the final greedy returns.
-        seed = seeds[0] + EVALUATION_SEED_OFFSET + evaluations
-        began = time.perf_counter()
-        solved, final_returns, env_steps = _evaluate(
-            population, np.arange(n), first.env_id, eval_episodes, seed, threshold, early_exit=False
-        )
-        newly = solved & ~np.isfinite(steps_to_solve)
-        steps_to_solve[newly] = steps[newly]
-        evaluations += 1
-        evaluation_steps += env_steps
-        evaluation_time += time.perf_counter() - began
+        final_returns = np.zeros((n, 0))
+        if final_evaluation:
+            # The final evaluation, complete for every agent: the final greedy returns.
+            seed = seeds[0] + EVALUATION_SEED_OFFSET + evaluations
+            began = time.perf_counter()
+            solved, final_returns, env_steps = _evaluate(
+                population, np.arange(n), first.env_id, eval_episodes, seed, threshold, early_exit=False
+            )
+            newly = solved & ~np.isfinite(steps_to_solve)
+            steps_to_solve[newly] = steps[newly]
+            evaluations += 1
+            evaluation_steps += env_steps
+            evaluation_time += time.perf_counter() - began
     finally:
         env.close()
         if bar is not None:
             bar.close()
     wall = time.perf_counter() - start
 
-    returns_of, ends_of = _split_logs(logs, n)
-    return MultiSeedResult(
+    returns_of, ends_of, terminated_of = _split_logs(logs, n)
+    result = MultiSeedResult(
         configs=tuple(configs),
         seeds=tuple(seeds),
         q_tables=tuple(population.table(i) for i in range(n)),
@@ -679,6 +716,56 @@ def train_agents(
         wall_time_s=wall,
         evaluation_time_s=evaluation_time,
     )
+    return result, _Ends(terminated_of, eps, alpha)
+
+
+def _train_single(
+    config: QLearningConfig, seed: int, agent: QLearningAgent, *, progress: bool
+) -> TrainingResult | None:
+    """What ``train(make_env(config.env_id), agent, episodes=config.episodes, seed=seed,
+    max_steps=config.max_steps)`` does, on the compiled loop: for :func:`helpers.run_experiment`.
+
+    ``agent`` must be ``config.make_agent(np.random.default_rng(seed))``, untrained. With one agent
+    the loop of :func:`train_agents` gives ``train``'s numbers, so the agent ends in the state
+    ``train`` leaves it in: the same Q-table, epsilon and learning rate, and its generator moved
+    on by the numbers ``train`` would have drawn (``tests/test_training.py`` compares the two, field
+    by field). Returns None where the compiled loop does not apply; the caller then runs ``train``.
+    """
+    spec = gym.spec(config.env_id) if config.env_id in gym.registry else None
+    if spec is None or spec.vector_entry_point != _CARTPOLE_VECTOR or not _libm_matches_numpy():
+        return None
+    start = time.perf_counter()
+    result, ends = _train([config], [seed], _NO_LIMIT, config.episodes, None, 1, progress, False)
+    wall = time.perf_counter() - start
+    returns, end_steps = result.episode_returns[0], result.episode_end_steps[0]
+    total_steps = int(result.training_steps[0])
+    # The schedules, as train applies them after each episode (and records the values in force).
+    epsilons, alphas = np.empty(config.episodes), np.empty(config.episodes)
+    for episode in range(config.episodes):
+        epsilons[episode], alphas[episode] = agent.epsilon, agent.alpha
+        agent.decay_epsilon()
+        agent.decay_learning_rate()
+    agent.q_table[...] = result.q_tables[0]
+    # train's agent draws two uniform numbers per step, in blocks of 1024 (QLearningAgent._uniform):
+    # draw the same blocks, and keep the unread rest for the agent's next decisions.
+    used = 2 * total_steps
+    drawn = agent.rng.random(-(-used // 1024) * 1024)
+    agent._uniforms[:] = reversed(drawn[used:].tolist())
+    return TrainingResult(
+        returns=returns,
+        lengths=np.diff(end_steps, prepend=0),
+        terminated=ends.terminated[0],
+        epsilons=epsilons,
+        learning_rates=alphas,
+        total_steps=total_steps,
+        wall_time_s=wall,
+        threshold=result.threshold,
+    )
+
+
+#: No step budget: the episode budget ends the run.
+_NO_LIMIT = np.iinfo(np.int64).max
+_CARTPOLE_VECTOR = "gymnasium.envs.classic_control.cartpole:CartPoleVectorEnv"
 
 
 def evaluate_agents(result: MultiSeedResult, *, episodes: int = 100, seed: int) -> np.ndarray:
@@ -818,19 +905,23 @@ def _refill(uniforms: np.ndarray, read: np.ndarray, generators: list[np.random.G
         read[i] = i * block
 
 
-def _split_logs(logs, n: int) -> tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...]]:
-    """Per-agent episode returns and end steps from the log of (agents, total return, steps)."""
+def _split_logs(logs, n: int) -> tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...], tuple[np.ndarray, ...]]:
+    """Per-agent episode returns, end steps and terminated flags from the log of
+    (agents, total return, steps, terminated)."""
     if not logs:
-        return tuple(np.zeros(0) for _ in range(n)), tuple(np.zeros(0, dtype=np.int64) for _ in range(n))
-    who = np.concatenate([w for w, _, _ in logs])
-    totals = np.concatenate([r for _, r, _ in logs])
-    ends = np.concatenate([e for _, _, e in logs])
+        empty = tuple(np.zeros(0) for _ in range(n))
+        return (
+            empty,
+            tuple(np.zeros(0, dtype=np.int64) for _ in range(n)),
+            tuple(np.zeros(0, dtype=bool) for _ in range(n)),
+        )
+    who, totals, ends, terminated = (np.concatenate([log[k] for log in logs]) for k in range(4))
     order = np.argsort(who, kind="stable")  # stable: each agent's episodes stay in time order
-    who, totals, ends = who[order], totals[order], ends[order]
+    who, totals, ends, terminated = who[order], totals[order], ends[order], terminated[order]
     cuts = np.searchsorted(who, np.arange(1, n))
     # The running total at each episode's end, minus the one at the previous end.
     returns = [np.diff(t, prepend=0.0) for t in np.split(totals, cuts)]
-    return tuple(returns), tuple(np.split(ends, cuts))
+    return tuple(returns), tuple(np.split(ends, cuts)), tuple(np.split(terminated, cuts))
 
 
 def _check_seeds(seeds: Sequence[int]) -> list[int]:

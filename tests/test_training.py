@@ -357,3 +357,34 @@ def test_run_experiment_with_an_agent_class_and_evaluate_breaks_its_ties_like_th
     assert np.array_equal(first.returns, second.returns)
     with pytest.raises(TypeError, match="agent_class must be a class"):
         run_experiment(get_preset("tuned"), 0, agent_class=MyAgent(get_preset("tuned"), np.random.default_rng(0)))
+
+
+@pytest.mark.parametrize(
+    ("preset", "changes", "seed"),
+    [
+        ("tuned", {"episodes": 300}, 0),
+        ("tuned", {"episodes": 150, "epsilon_schedule": "linear", "epsilon_decay_episodes": 60}, 3),
+        ("source", {"episodes": 400}, 1),
+        ("source", {"episodes": 200, "learning_rate_decay": 0.99, "learning_rate_min": 0.05}, 2),
+    ],
+)
+def test_run_experiment_on_the_compiled_loop_is_train_exactly(preset, changes, seed):
+    # run_experiment trains the course's agent on train_agents' compiled loop; this runs the same
+    # experiment through train itself and compares everything the two leave behind.
+    from unittest import mock
+
+    from helpers import vectorized
+
+    config = get_preset(preset).replace(**changes)
+    compiled = run_experiment(config, seed)
+    with mock.patch.object(vectorized, "_train_single", lambda *args, **kwargs: None):
+        stepped = run_experiment(config, seed)
+    for name in ("returns", "lengths", "terminated", "epsilons", "learning_rates"):
+        np.testing.assert_array_equal(getattr(compiled.training, name), getattr(stepped.training, name), err_msg=name)
+    assert compiled.training.total_steps == stepped.training.total_steps
+    mine, theirs = compiled.agent, stepped.agent
+    np.testing.assert_array_equal(mine.q_table, theirs.q_table)
+    assert (mine.epsilon, mine.alpha, mine._uniforms) == (theirs.epsilon, theirs.alpha, theirs._uniforms)
+    np.testing.assert_array_equal(mine.rng.random(10), theirs.rng.random(10))  # the same generator state
+    np.testing.assert_array_equal(compiled.evaluation.returns, stepped.evaluation.returns)
+    assert compiled.training.terminated.any()  # both kinds of episode end were compared
