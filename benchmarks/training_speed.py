@@ -7,6 +7,8 @@ Prints steps per second for:
 * the bare environment: ``gym.make("CartPole-v1")`` stepping random actions (the ceiling any
   agent loop can reach, since every loop must step the same environment);
 * the course's ``helpers.train`` at the original tutorial's settings and at the tuned preset;
+* the training inside ``helpers.run_experiment``, which for the course's own agent runs the
+  compiled loop of ``train_agents`` with one agent (``train``'s numbers, several times faster);
 * the original tutorial's own loop, ported to the Gymnasium 1.x API and nothing else changed
   (``np.digitize`` per element, tuple indexing, ``np.argmax``), at the original tutorial's settings;
 
@@ -23,7 +25,7 @@ import time
 import gymnasium as gym
 import numpy as np
 
-from helpers import create_bins, get_preset, make_env, train
+from helpers import create_bins, get_preset, make_env, run_experiment, train
 
 
 def bare_env(steps: int, seed: int) -> float:
@@ -44,6 +46,11 @@ def course_loop(preset: str, episodes: int, seed: int) -> float:
     agent = config.make_agent(np.random.default_rng(seed))
     result = train(make_env(config.env_id), agent, episodes=episodes, seed=seed, max_steps=config.max_steps)
     return result.steps_per_second
+
+
+def compiled_loop(preset: str, seed: int) -> float:
+    """run_experiment's training (the compiled loop), its throughput as TrainingResult reports it."""
+    return run_experiment(get_preset(preset), seed).training.steps_per_second
 
 
 # ---------------------------------------------------------------------------------------------
@@ -118,18 +125,27 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=2000, help="training episodes at the source settings")
     args = parser.parse_args()
 
-    runs: dict[str, list[float]] = {"bare": [], "course-source": [], "course-tuned": [], "source-loop": []}
+    runs: dict[str, list[float]] = {
+        "bare": [],
+        "course-source": [],
+        "course-tuned": [],
+        "compiled-tuned": [],
+        "source-loop": [],
+    }
+    compiled_loop("tuned", seed=99)  # compiles the loop (or loads it from numba's cache) outside the timing
     for r in range(args.repeats):
         # Interleaved, so that a slow moment on the machine hits every loop alike.
         runs["bare"].append(bare_env(200_000, seed=r))
         runs["course-source"].append(course_loop("source", args.episodes, seed=r))
         runs["course-tuned"].append(course_loop("tuned", get_preset("tuned").episodes, seed=r))
+        runs["compiled-tuned"].append(compiled_loop("tuned", seed=r))
         runs["source-loop"].append(source_loop(args.episodes, seed=r))
     bare = statistics.median(runs["bare"])
     labels = {
         "bare": 'bare gym.make("CartPole-v1"), random actions',
         "course-source": "helpers.train, source settings",
         "course-tuned": "helpers.train, tuned preset",
+        "compiled-tuned": "run_experiment's compiled loop, tuned preset",
         "source-loop": "original tutorial's loop, ported",
     }
     print(f"{'loop':<48} {'steps/s':>10} {'ratio to bare':>14}")
