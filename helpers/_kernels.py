@@ -178,18 +178,22 @@ def choose(q, rows, uniforms, read, acting, eps, tie_random, action):  # pragma:
     is in the autoreset step, which ignores the action) draws nothing.
     """
     for i in range(rows.shape[0]):
-        if not acting[i]:
-            action[i] = 0
-            continue
-        u = uniforms[read[i]]
-        v = uniforms[read[i] + 1]
-        read[i] += 2
-        q0 = q[2 * rows[i]]
-        q1 = q[2 * rows[i] + 1]
-        if u < eps[i] or (q0 == q1 and tie_random[i]):
-            action[i] = 1 if v >= 0.5 else 0  # int(v * 2)
-        else:
-            action[i] = 1 if q1 > q0 else 0
+        action[i] = choose_one(q, rows[i], uniforms, read, i, acting[i], eps[i], tie_random[i])
+
+
+@njit(cache=True, inline="always")
+def choose_one(q, row, uniforms, read, i, acting, eps, tie_random):  # pragma: no cover - compiled
+    """Agent ``i``'s epsilon-greedy action in table row ``row`` (0 if it is not acting); see :func:`choose`."""
+    if not acting:
+        return 0
+    u = uniforms[read[i]]
+    v = uniforms[read[i] + 1]
+    read[i] += 2
+    q0 = q[2 * row]
+    q1 = q[2 * row + 1]
+    if u < eps or (q0 == q1 and tie_random):
+        return 1 if v >= 0.5 else 0  # int(v * 2)
+    return 1 if q1 > q0 else 0
 
 
 @njit(cache=True)
@@ -242,30 +246,68 @@ def learn(
     count = 0
     within = 0
     for i in range(rows.shape[0]):
-        active = steps[i] < budget and episodes[i] < episode_budget
-        if acting[i] and active:
-            cell = 2 * rows[i] + action[i]
-            old = q[cell]
-            if terminated[i]:
-                target = reward[i] * 1.0
-            else:
-                a = q[2 * next_rows[i]]
-                b = q[2 * next_rows[i] + 1]
-                target = reward[i] + gamma[i] * (a if a >= b else b)
-            q[cell] = old + alpha[i] * (target - old)
-            steps[i] += 1
-        total_return[i] += reward[i]
-        done = terminated[i] or truncated[i]
-        acting[i] = not done
-        if done and active:
+        _, counted = learn_one(
+            q, i, rows[i], next_rows[i], action[i], reward[i] * 1.0, terminated[i], truncated[i], acting, budget,
+            steps, total_return, alpha, gamma, eps, eps_kind, eps_a, eps_b, alpha_kind, alpha_a, alpha_b,
+            episodes, episode_budget,
+        )  # fmt: skip
+        if counted:
             ended[count] = i
             count += 1
-            episodes[i] += 1
-            eps[i] = _schedule(eps[i], eps_kind[i], eps_a[i], eps_b[i])
-            alpha[i] = _schedule(alpha[i], alpha_kind[i], alpha_a[i], alpha_b[i])
         if steps[i] < budget and episodes[i] < episode_budget:
             within += 1
     return count, within
+
+
+@njit(cache=True, inline="always")
+def learn_one(
+    q,
+    i,
+    row,
+    next_row,
+    action,
+    reward,
+    terminated,
+    truncated,
+    acting,
+    budget,
+    steps,
+    total_return,
+    alpha,
+    gamma,
+    eps,
+    eps_kind,
+    eps_a,
+    eps_b,
+    alpha_kind,
+    alpha_a,
+    alpha_b,
+    episodes,
+    episode_budget,
+):  # pragma: no cover - compiled
+    """Agent ``i``'s part of :func:`learn`. Returns ``(its episode ended, that episode counts)``:
+    an episode counts (is logged, decays the schedules) when it ended within the budget."""
+    active = steps[i] < budget and episodes[i] < episode_budget
+    if acting[i] and active:
+        cell = 2 * row + action
+        old = q[cell]
+        if terminated:
+            target = reward
+        else:
+            a = q[2 * next_row]
+            b = q[2 * next_row + 1]
+            target = reward + gamma[i] * (a if a >= b else b)
+        q[cell] = old + alpha[i] * (target - old)
+        steps[i] += 1
+    total_return[i] += reward
+    done = terminated or truncated
+    acting[i] = not done
+    counted = done and active
+    if counted:
+        episodes[i] += 1
+        eps[i] = _schedule(eps[i], eps_kind[i], eps_a[i], eps_b[i])
+        alpha[i] = _schedule(alpha[i], alpha_kind[i], alpha_a[i], alpha_b[i])
+    return done, counted
 
 
 def schedule_codes(schedules: list) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -358,17 +400,7 @@ def train_cartpole(
         within = 0
         for i in range(n):
             # The agent chooses (an agent whose env is in the autoreset step draws nothing).
-            action = 0
-            if acting[i]:
-                u = uniforms[read[i]]
-                v = uniforms[read[i] + 1]
-                read[i] += 2
-                q0 = q[2 * rows[i]]
-                q1 = q[2 * rows[i] + 1]
-                if u < eps[i] or (q0 == q1 and tie_random[i]):
-                    action = 1 if v >= 0.5 else 0
-                else:
-                    action = 1 if q1 > q0 else 0
+            action = choose_one(q, rows[i], uniforms, read, i, acting[i], eps[i], tie_random[i])
             # The env steps (or autoresets) cart i.
             if prev_done[i]:
                 for var in range(4):
@@ -387,30 +419,17 @@ def train_cartpole(
                 obs[0, var] = np.float32(state[var, i])
             next_row = row_of(obs, 0, base[i], group[i], segments, cuts, strides)
             # The agent learns, as learn() does.
-            active = steps[i] < budget and episodes[i] < episode_budget
-            if acting[i] and active:
-                cell = 2 * rows[i] + action
-                old = q[cell]
-                if terminated:
-                    target = reward
-                else:
-                    a = q[2 * next_row]
-                    b = q[2 * next_row + 1]
-                    target = reward + gamma[i] * (a if a >= b else b)
-                q[cell] = old + alpha[i] * (target - old)
-                steps[i] += 1
-            total_return[i] += reward
-            done = terminated or truncated
-            acting[i] = not done
-            if done and active:
+            _, counted = learn_one(
+                q, i, rows[i], next_row, action, reward, terminated, truncated, acting, budget, steps,
+                total_return, alpha, gamma, eps, eps_kind, eps_a, eps_b, alpha_kind, alpha_a, alpha_b,
+                episodes, episode_budget,
+            )  # fmt: skip
+            if counted:
                 log_who[logged] = i
                 log_total[logged] = total_return[i]
                 log_steps[logged] = steps[i]
                 log_terminated[logged] = terminated
                 logged += 1
-                episodes[i] += 1
-                eps[i] = _schedule(eps[i], eps_kind[i], eps_a[i], eps_b[i])
-                alpha[i] = _schedule(alpha[i], alpha_kind[i], alpha_a[i], alpha_b[i])
             if steps[i] < budget and episodes[i] < episode_budget:
                 within += 1
             rows[i] = next_row
