@@ -171,7 +171,7 @@ class _GymnasiumStep:
         return self.env.step(action)
 
     def greedy(self, q, rows, live, rows_of: _RowMap, tie_random, ties: _Ties, returns) -> np.ndarray:
-        """As :meth:`_CompiledCartPole.greedy`: the others envs get action 0 and are not read."""
+        """As :meth:`_CompiledCartPole.greedy`: the other envs get action 0 and are not read."""
         q0, q1 = q[rows, 0], q[rows, 1]
         action = q1 > q0
         tie = (q1 == q0) & tie_random[live]
