@@ -3,7 +3,8 @@
     python benchmarks/memory.py            # or: make bench
 
 Each run happens in its own Python process (so imports count, as they do for a student), and
-the figure is that process's peak resident set size (``ru_maxrss``).
+the figure is that process's peak resident set size (``ru_maxrss``). ``run_experiment`` trains the
+course's agent on the compiled loop, so its figure includes numba (about 120 MB).
 """
 
 from __future__ import annotations
@@ -13,10 +14,10 @@ import sys
 
 RUNS = {
     "import helpers only": "import helpers",
-    "train + evaluate, tuned preset": (
+    "run_experiment, tuned preset": (
         "import helpers; r = helpers.run_experiment(helpers.get_preset('tuned'), 0); assert r.evaluation.solved"
     ),
-    "train + evaluate, source preset": "import helpers; helpers.run_experiment(helpers.get_preset('source'), 0)",
+    "run_experiment, source preset": "import helpers; helpers.run_experiment(helpers.get_preset('source'), 0)",
 }
 
 
