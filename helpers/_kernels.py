@@ -81,34 +81,51 @@ def cartpole_physics(state, i, action, costheta, sintheta, constants):  # pragma
     return x < -x_threshold or x > x_threshold or theta < -theta_threshold or theta > theta_threshold
 
 
+@njit(cache=True, inline="always")
+def cart_step(state, i, action, costheta, sintheta, env_steps, prev_done, fresh, k, j, constants):  # pragma: no cover
+    """Cart ``i``'s part of Gymnasium's ``CartPoleVectorEnv.step``; returns ``(reward, terminated, truncated)``.
+
+    A cart whose previous step ended (``prev_done``) is reset instead (next-step autoreset), with
+    reward 0. Gymnasium draws the ``k`` new start states of a step as ``uniform(low, high, (4, k))``:
+    ``fresh`` holds that generator's ``random()`` numbers for this step, so the ``j``-th cart to
+    reset takes ``low + (high - low) * fresh[v * k + j]`` for variable ``v``, as NumPy fills a
+    (4, k) array. Writes ``state``, ``env_steps`` and ``prev_done`` in place.
+    """
+    if prev_done[i]:
+        low, high = constants[10], constants[11]
+        for v in range(4):
+            state[v, i] = low + (high - low) * fresh[v * k + j]
+        env_steps[i] = 0
+        reward, terminated, truncated = 0.0, False, False
+    else:
+        terminated = cartpole_physics(state, i, action, costheta, sintheta, constants)
+        env_steps[i] += 1
+        truncated = env_steps[i] >= constants[0]
+        reward = 1.0
+    prev_done[i] = terminated or truncated
+    return reward, terminated, truncated
+
+
 @njit(cache=True)
 def cartpole_step(
     state, cos, sin, action, steps, prev_done, fresh, constants, obs, reward, terminated, truncated
 ):  # pragma: no cover - compiled
-    """Gymnasium's ``CartPoleVectorEnv.step`` (Euler integrator, reward +1), one cart at a time.
+    """Gymnasium's ``CartPoleVectorEnv.step`` (Euler integrator, reward +1), one cart at a time
+    (:func:`cart_step`), with ``cos`` and ``sin`` of the pole angles from NumPy, as there.
 
-    An env whose previous step ended (``prev_done``) takes the next column of ``fresh``, its
-    new start state drawn by the caller from the env's generator, and returns it with reward 0
-    (next-step autoreset). Writes ``state``, ``steps`` and ``prev_done`` in place and the step's
-    results into the last four arrays.
+    ``fresh``: the env generator's ``random()`` numbers for this step's resets, four per cart
+    whose previous step ended. Writes the step's results into the last four arrays.
     """
-    max_steps = constants[0]
     k = 0
     for i in range(state.shape[1]):
-        if prev_done[i]:
-            for v in range(4):
-                state[v, i] = fresh[v, k]
-            k += 1
-            steps[i] = 0
-            reward[i] = 0.0
-            terminated[i] = False
-            truncated[i] = False
-        else:
-            terminated[i] = cartpole_physics(state, i, action[i], cos[i], sin[i], constants)
-            steps[i] += 1
-            truncated[i] = steps[i] >= max_steps
-            reward[i] = 1.0
-        prev_done[i] = terminated[i] or truncated[i]
+        k += prev_done[i]
+    j = 0
+    for i in range(state.shape[1]):
+        resets = prev_done[i]
+        reward[i], terminated[i], truncated[i] = cart_step(
+            state, i, action[i], cos[i], sin[i], steps, prev_done, fresh, k, j, constants
+        )
+        j += resets
         for v in range(4):
             obs[i, v] = np.float32(state[v, i])
 
@@ -375,17 +392,14 @@ def train_cartpole(
     observations, and :func:`learn`, agent by agent. ``cos`` and ``sin`` come from ``math``,
     which ``train_agents`` uses only where they give NumPy's numbers (see ``_libm_matches_numpy``).
 
-    The env's autoreset draws ``uniform(low, high, size=(4, k))`` from its generator: here the
-    ``k`` new start states of a step take ``4 * k`` numbers of ``fresh`` (that generator's
-    ``random()`` stream, drawn ahead) from ``fresh_read`` on, variable by variable, as NumPy
-    fills a (4, k) array. Ended episodes are logged as (agent, running total return, training
+    The env's autoreset (:func:`cart_step`) takes the ``k`` new start states of a step from
+    ``4 * k`` numbers of ``fresh`` (the env generator's ``random()`` stream, drawn ahead) from
+    ``fresh_read`` on. Ended episodes are logged as (agent, running total return, training
     steps, terminated) in the ``log_*`` arrays; the budgets are those of :func:`learn`. Stops
     early when ``fresh`` or the log could run out, or when no agent is within budget. Returns
     ``(vector steps done, position in fresh, episodes logged, agents within budget)``.
     """
     n = rows.shape[0]
-    max_steps = constants[0]
-    low, high = constants[10], constants[11]
     obs = np.empty((1, 4), dtype=np.float32)
     logged = 0
     within = n
@@ -396,25 +410,20 @@ def train_cartpole(
             k += prev_done[i]
         if fresh_read + 4 * k > fresh.shape[0] or logged + n > log_who.shape[0]:
             break
+        block = fresh[fresh_read:]  # this step's numbers for the resets
         j = 0  # the j-th env to reset in this step
         within = 0
         for i in range(n):
             # The agent chooses (an agent whose env is in the autoreset step draws nothing).
             action = choose_one(q, rows[i], uniforms, read, i, acting[i], eps[i], tie_random[i])
             # The env steps (or autoresets) cart i.
-            if prev_done[i]:
-                for var in range(4):
-                    state[var, i] = low + (high - low) * fresh[fresh_read + var * k + j]
-                j += 1
-                env_steps[i] = 0
-                reward, terminated, truncated = 0.0, False, False
-            else:
-                theta = state[2, i]
-                terminated = cartpole_physics(state, i, action, math.cos(theta), math.sin(theta), constants)
-                env_steps[i] += 1
-                truncated = env_steps[i] >= max_steps
-                reward = 1.0
-            prev_done[i] = terminated or truncated
+            theta = state[2, i]
+            resets = prev_done[i]
+            reward, terminated, truncated = cart_step(
+                state, i, action, math.cos(theta), math.sin(theta), env_steps, prev_done,
+                block, k, j, constants,
+            )  # fmt: skip
+            j += resets
             for var in range(4):
                 obs[0, var] = np.float32(state[var, i])
             next_row = row_of(obs, 0, base[i], group[i], segments, cuts, strides)

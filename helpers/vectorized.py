@@ -127,10 +127,9 @@ class _CompiledCartPole:
     def __call__(self, action: np.ndarray):
         e = self.env
         state = e.state
-        # The new start states of the envs whose episode ended on the previous step, drawn as
-        # Gymnasium draws them (one (4, k) block per step), before the loop that places them.
-        k = int(np.count_nonzero(e.prev_done))
-        fresh = e.np_random.uniform(low=e.low, high=e.high, size=(4, k))
+        # The numbers for the new start states of the envs whose episode ended on the previous
+        # step: Gymnasium's uniform(low, high, (4, k)) is low + (high - low) * random(), 4 k of them.
+        fresh = e.np_random.random(4 * int(np.count_nonzero(e.prev_done)))
         n = state.shape[1]
         obs = np.empty((n, 4), dtype=np.float32)
         reward = np.empty(n, dtype=np.float32)
@@ -515,7 +514,7 @@ def train_agents(
 
 @dataclass(frozen=True)
 class _Ends:
-    """What :func:`_train` knows beside its :class:`MultiSeedResult`, for :func:`train_one`."""
+    """What :func:`_train` knows beside its :class:`MultiSeedResult`, for :func:`_train_single`."""
 
     terminated: tuple[np.ndarray, ...]  # per agent, per episode: ended by termination
     epsilon: np.ndarray  # each agent's epsilon and learning rate at the end of training
